@@ -1,0 +1,11 @@
+# Each examples/<name>/ holds one program, <name>.cpp (plus optional plot scripts).
+file(GLOB example_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${example_dirs})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(name ${dir} NAME)
+    if(EXISTS ${dir}/${name}.cpp)
+      add_executable(${name} ${dir}/${name}.cpp)
+      target_link_libraries(${name} PRIVATE regolith::regolith regolith_dev)
+    endif()
+  endif()
+endforeach()

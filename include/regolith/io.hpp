@@ -1,0 +1,5 @@
+// Umbrella header of the io layer.
+#pragma once
+#include "regolith/core.hpp"
+#include "regolith/io/csv.hpp"
+#include "regolith/io/vtk.hpp"

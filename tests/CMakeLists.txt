@@ -1,0 +1,31 @@
+find_package(doctest REQUIRED)
+
+add_library(regolith_doctest_main OBJECT doctest_main.cpp)
+target_link_libraries(regolith_doctest_main PUBLIC doctest::doctest regolith_dev)
+
+# One executable per layer from tests/<layer>/test_*.cpp, so that a helper adding a
+# test file never edits this list.
+foreach(layer core io gas grain coupling erosion ejecta scene)
+  file(GLOB layer_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
+  if(layer_tests)
+    add_executable(test_${layer} ${layer_tests})
+    target_link_libraries(test_${layer} PRIVATE regolith::regolith regolith_dev regolith_doctest_main doctest::doctest)
+    add_test(NAME ${layer} COMMAND test_${layer})
+    set_tests_properties(${layer} PROPERTIES LABELS "unit;${layer}" ENVIRONMENT "REGOLITH_QUIET=1")
+  endif()
+endforeach()
+
+# A downstream project: install regolith into a temporary prefix, then configure, build
+# and run a consumer that finds it with find_package(regolith CONFIG REQUIRED).
+if(NOT REGOLITH_SANITIZE)
+  set(consumer_prefix ${CMAKE_BINARY_DIR}/consumer-prefix)
+  add_test(NAME consumer_install
+    COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${consumer_prefix})
+  add_test(NAME consumer_build
+    COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      ${CMAKE_BINARY_DIR}/consumer-build --build-generator ${CMAKE_GENERATOR}
+      --build-options -DCMAKE_PREFIX_PATH=${consumer_prefix} -DCMAKE_BUILD_TYPE=Release
+      --test-command regolith_consumer)
+  set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP regolith_installed LABELS consumer)
+  set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED regolith_installed LABELS consumer)
+endif()
