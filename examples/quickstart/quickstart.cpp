@@ -1,7 +1,7 @@
 // Quickstart: the core and io layers in a minute. Samples Maxwellian molecules of water
 // vapour at the plume's nozzle-exit temperature, checks their kinetic temperature,
 // tabulates the Maxwell speed distribution, and writes a CSV histogram and a VTK
-// point cloud you can open in ParaView.
+// point cloud you can open in ParaView, and a PNG plot of the histogram (gnuplot).
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -45,14 +45,25 @@ int main() {
     const double c = (velocity.col(i).matrix() - drift).norm();
     if (c < 6 * a) hist[static_cast<int>(c / width)] += 1.0 / (n * width);
   }
-  io::CsvWriter csv("quickstart_speeds.csv", {"speed_m_s", "sampled_pdf_s_m", "maxwell_pdf_s_m"});
-  for (int b = 0; b < bins; ++b) {
-    const double c = (b + 0.5) * width;
-    csv.row({c, hist[b], table(c)});
+  {  // closed (flushed) before gnuplot reads it
+    io::CsvWriter csv("quickstart_speeds.csv", {"speed_m_s", "sampled_pdf_s_m", "maxwell_pdf_s_m"});
+    for (int b = 0; b < bins; ++b) {
+      const double c = (b + 0.5) * width;
+      csv.row({c, hist[b], table(c)});
+    }
   }
   const int shown = 2000;
   io::write_vtk_points("quickstart_molecules.vtk", position.leftCols(shown),
                        io::VtkFields{}.vector("velocity", velocity.leftCols(shown)), "quickstart molecules");
+
+  const bool plotted = io::run_gnuplot("quickstart_speeds.gp",
+                                       "set terminal pngcairo size 800,500\n"
+                                       "set output 'quickstart_speeds.png'\n"
+                                       "set datafile separator ','\n"
+                                       "set key autotitle columnhead\n"
+                                       "set xlabel 'thermal speed [m/s]'\nset ylabel 'pdf [s/m]'\n"
+                                       "plot 'quickstart_speeds.csv' using 1:2 with points pt 7 title 'sampled', "
+                                       "'' using 1:3 with lines lw 2 title 'Maxwell (table)'\n");
 
   std::printf("regolith %s quickstart\n", version_string);
   std::printf("  molecules sampled        : %d (H2O at %.0f K, drifting %.0f m/s)\n", n, temperature, -drift.z());
@@ -62,5 +73,7 @@ int main() {
   std::printf("  lunar escape speed       : %.2f m/s, surface gravity %.4f m/s^2\n", lunar::escape_speed(),
               lunar::surface_gravity());
   std::printf("  wrote quickstart_speeds.csv and quickstart_molecules.vtk (%d molecules)\n", shown);
+  std::printf("  %s\n",
+              plotted ? "wrote quickstart_speeds.png" : "gnuplot not found: quickstart_speeds.gp written, no PNG");
   return std::abs(t_kin / temperature - 1) < 5 * std::sqrt(2.0 / (3.0 * n)) ? 0 : 1;
 }

@@ -2,4 +2,5 @@
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/io/csv.hpp"
+#include "regolith/io/plot.hpp"
 #include "regolith/io/vtk.hpp"
