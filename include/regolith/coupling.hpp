@@ -1,0 +1,6 @@
+// Umbrella header of the coupling layer: free-molecular sphere drag and heat, and the
+// zero-dimensional two-phase relaxation reference.
+#pragma once
+#include "regolith/core.hpp"
+#include "regolith/coupling/free_molecular.hpp"
+#include "regolith/coupling/two_phase_relaxation.hpp"
