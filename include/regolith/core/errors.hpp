@@ -31,6 +31,20 @@ inline std::string format_value(double v) {
   os << v;
   return os.str();
 }
+// Interval text built with a stream: g++ 12 raises a false -Wrestrict on
+// `"[" + std::string` (GCC bug 105329), and warnings are errors here.
+inline std::string interval(char open, double lo, double hi, char close) {
+  std::ostringstream os;
+  os.precision(17);
+  os << open << lo << ", " << hi << close;
+  return os.str();
+}
+inline std::string bound(const char* relation, double b) {
+  std::ostringstream os;
+  os.precision(17);
+  os << relation << ' ' << b;
+  return os.str();
+}
 [[noreturn]] inline void throw_invalid(std::string_view name, double value, std::string_view range) {
   std::string msg;
   msg.append("regolith: invalid ").append(name).append(" = ").append(format_value(value));
@@ -60,7 +74,7 @@ inline double require_finite(std::string_view name, double value) {
 /// Throws invalid_argument unless lo <= value <= hi (closed interval).
 inline double require_in_range(std::string_view name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {
-    detail::throw_invalid(name, value, "[" + detail::format_value(lo) + ", " + detail::format_value(hi) + "]");
+    detail::throw_invalid(name, value, detail::interval('[', lo, hi, ']'));
   }
   return value;
 }
@@ -68,14 +82,14 @@ inline double require_in_range(std::string_view name, double value, double lo, d
 /// Throws invalid_argument unless lo <= value < hi (half-open interval).
 inline double require_in_half_open(std::string_view name, double value, double lo, double hi) {
   if (!(value >= lo && value < hi)) {
-    detail::throw_invalid(name, value, "[" + detail::format_value(lo) + ", " + detail::format_value(hi) + ")");
+    detail::throw_invalid(name, value, detail::interval('[', lo, hi, ')'));
   }
   return value;
 }
 
 /// Throws invalid_argument unless value > bound (strict lower bound).
 inline double require_greater(std::string_view name, double value, double bound) {
-  if (!(value > bound) || !std::isfinite(value)) detail::throw_invalid(name, value, "> " + detail::format_value(bound));
+  if (!(value > bound) || !std::isfinite(value)) detail::throw_invalid(name, value, detail::bound(">", bound));
   return value;
 }
 
