@@ -2,5 +2,6 @@
 // zero-dimensional two-phase relaxation reference.
 #pragma once
 #include "regolith/core.hpp"
+#include "regolith/coupling/cell_exchange.hpp"
 #include "regolith/coupling/free_molecular.hpp"
 #include "regolith/coupling/two_phase_relaxation.hpp"

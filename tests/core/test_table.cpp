@@ -1,6 +1,8 @@
 // Tabulated functions: interpolation errors follow the theoretical orders.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <regolith/core/table.hpp>
 
@@ -16,7 +18,7 @@ TEST_CASE("linear table error is h^2/8 max|f''| and falls fourfold when h halves
   // Bound h^2/8 max|sin''| = h^2/8; the maximum is attained near x = pi/2 to within a few %.
   CHECK(e1.max_abs <= h * h / 8 * 1.0001);
   CHECK(e1.max_abs >= 0.95 * h * h / 8);
-  CHECK(e1.max_abs / e2.max_abs == doctest::Approx(4.0).epsilon(0.03));
+  CHECK(e1.max_abs / e2.max_abs == regolith::test::rel(4.0, 0.03));
   CHECK(coarse(0.0) == 0.0);
   CHECK(coarse(-1.0) == coarse(0.0));  // clamps outside the range
 }

@@ -3,12 +3,13 @@
 // Carlo of molecules striking a diffusely re-emitting sphere (Gallis et al. 2001 style).
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <regolith/core/random.hpp>
 #include <regolith/coupling/free_molecular.hpp>
 
-using doctest::Approx;
 using namespace regolith;
 using namespace regolith::coupling;
 
@@ -28,23 +29,23 @@ TEST_CASE("sphere coefficients match 40-digit reference values across the series
   };
   for (const auto& row : rows) {
     CAPTURE(row.s);
-    CHECK(reduced_drag_coefficient(row.s, 0.0, 0.0) == Approx(row.scd).epsilon(1e-14));
-    CHECK(reduced_stanton_number(row.s) == Approx(row.sst).epsilon(1e-14));
-    CHECK(recovery_factor(row.s) == Approx(row.r).epsilon(1e-13));
+    CHECK(reduced_drag_coefficient(row.s, 0.0, 0.0) == regolith::test::rel(row.scd, 1e-14));
+    CHECK(reduced_stanton_number(row.s) == regolith::test::rel(row.sst, 1e-14));
+    CHECK(recovery_factor(row.s) == regolith::test::rel(row.r, 1e-13));
   }
   // PHYSICS-NOTES A check values.
-  CHECK(drag_coefficient(1.0) == Approx(4.753749922058571).epsilon(1e-14));
-  CHECK(stanton_number(1.0) == Approx(0.1839506172668587).epsilon(1e-14));
-  CHECK(recovery_factor(1.0) == Approx(2.427359360442372).epsilon(1e-14));
-  CHECK(recovery_factor(0.0) == Approx(8.0 / 3.0).epsilon(1e-15));
+  CHECK(drag_coefficient(1.0) == regolith::test::rel(4.753749922058571, 1e-14));
+  CHECK(stanton_number(1.0) == regolith::test::rel(0.1839506172668587, 1e-14));
+  CHECK(recovery_factor(1.0) == regolith::test::rel(2.427359360442372, 1e-14));
+  CHECK(recovery_factor(0.0) == regolith::test::rel(8.0 / 3.0, 1e-15));
 }
 
 TEST_CASE("the series and closed forms join continuously at their thresholds") {
   for (double s0 : {0.02, 0.1}) {
     const double lo = std::nextafter(s0, 0.0), hi = s0;
-    CHECK(reduced_drag_coefficient(lo) == Approx(reduced_drag_coefficient(hi)).epsilon(1e-13));
-    CHECK(reduced_stanton_number(lo) == Approx(reduced_stanton_number(hi)).epsilon(1e-14));
-    CHECK(recovery_factor(lo) == Approx(recovery_factor(hi)).epsilon(1e-13));
+    CHECK(reduced_drag_coefficient(lo) == regolith::test::rel(reduced_drag_coefficient(hi), 1e-13));
+    CHECK(reduced_stanton_number(lo) == regolith::test::rel(reduced_stanton_number(hi), 1e-14));
+    CHECK(recovery_factor(lo) == regolith::test::rel(recovery_factor(hi), 1e-13));
   }
 }
 
@@ -52,9 +53,9 @@ TEST_CASE("large speed ratios approach the hypersonic asymptotes") {
   const double s = 40.0;
   // C_D -> 2 + 2/S^2 - 1/(2 S^4) + re-emission term; St' -> 1/8 + 1/(16 S^2); r' -> 2 + 1/S^2.
   const double wall = 2 * std::sqrt(std::numbers::pi) / (3 * s);
-  CHECK(drag_coefficient(s) == Approx(2 + 2 / (s * s) - 0.5 / std::pow(s, 4) + wall).epsilon(1e-12));
-  CHECK(stanton_number(s) == Approx(0.125 + 1 / (16 * s * s)).epsilon(1e-6));
-  CHECK(recovery_factor(s) == Approx(2 + 1 / (s * s)).epsilon(1e-6));
+  CHECK(drag_coefficient(s) == regolith::test::rel(2 + 2 / (s * s) - 0.5 / std::pow(s, 4) + wall, 1e-12));
+  CHECK(stanton_number(s) == regolith::test::rel(0.125 + 1 / (16 * s * s), 1e-6));
+  CHECK(recovery_factor(s) == regolith::test::rel(2 + 1 / (s * s), 1e-6));
   CHECK_THROWS_AS(drag_coefficient(0.0), invalid_argument);
   CHECK_THROWS_AS(speed_ratio(1.0, -3.0, 1e-26), invalid_argument);
 }
@@ -66,7 +67,7 @@ TEST_CASE("at vanishing speed ratio the drag is Epstein's: (4 pi/3) a^2 n m c_me
   const auto ex = sphere_exchange(FreeMolecularSphere{}, gas, grain);
   const double c_mean = std::sqrt(8 * constants::boltzmann * T / (std::numbers::pi * m));
   const double epstein = 4 * std::numbers::pi / 3 * a * a * n * m * c_mean * U * (1 + std::numbers::pi / 8);
-  CHECK(ex.force.x() == Approx(epstein).epsilon(1e-9));  // O(S^2) = 1e-11 correction
+  CHECK(ex.force.x() == regolith::test::rel(epstein, 1e-9));  // O(S^2) = 1e-11 correction
   CHECK(std::abs(ex.force.y()) == 0.0);
 }
 
@@ -81,7 +82,7 @@ TEST_CASE("heat to the grain equals the independent finite form of PHYSICS-NOTES
       const SphereState grain{a, Vec3::Zero(), Tw};
       const double q1 = sphere_exchange(FreeMolecularSphere{}, gas, grain).heat_rate;
       const double q2 = sphere_heat_rate_direct(gas, grain);
-      CHECK(q1 == Approx(q2).epsilon(1e-12));
+      CHECK(q1 == regolith::test::rel(q2, 1e-12));
     }
   }
   // Eq. 19 as printed gives 0.085x this for gamma = 1.4: the test would catch that form.
@@ -130,10 +131,10 @@ TEST_CASE("tabulated sphere coefficients track the closed forms to their interpo
   // Linear, h = 0.01: error <= h^2/8 max|f''| ~ 1e-5 * O(1); cubic, h = 0.05: O(h^4).
   for (double s = 0.0; s < 25.0; s += 0.0137) {
     CAPTURE(s);
-    CHECK(linear.reduced_drag_body(s) == Approx(exact.reduced_drag_body(s)).epsilon(2e-5));
-    CHECK(linear.recovery_factor(s) == Approx(exact.recovery_factor(s)).epsilon(2e-5));
-    CHECK(cubic.reduced_drag_body(s) == Approx(exact.reduced_drag_body(s)).epsilon(1e-7));
-    CHECK(cubic.reduced_stanton(s) == Approx(exact.reduced_stanton(s)).epsilon(1e-7));
+    CHECK(linear.reduced_drag_body(s) == regolith::test::rel(exact.reduced_drag_body(s), 2e-5));
+    CHECK(linear.recovery_factor(s) == regolith::test::rel(exact.recovery_factor(s), 2e-5));
+    CHECK(cubic.reduced_drag_body(s) == regolith::test::rel(exact.reduced_drag_body(s), 1e-7));
+    CHECK(cubic.reduced_stanton(s) == regolith::test::rel(exact.reduced_stanton(s), 1e-7));
   }
   const auto e = linear.drag_table().max_error([](double s) { return reduced_drag_coefficient(s, 0.0, 0.0); });
   CHECK(e.max_rel < 2e-5);

@@ -3,10 +3,11 @@
 // PHYSICS-NOTES B states, and the long-time equilibrium fixed by the invariants.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <regolith/coupling/two_phase_relaxation.hpp>
 
-using doctest::Approx;
 using namespace regolith;
 using namespace regolith::coupling;
 
@@ -29,7 +30,7 @@ TEST_CASE("the two-phase relaxation conserves momentum and energy to round-off")
   const double e0 = s0.energy(cell);
   for (const auto& s : traj) {
     CHECK((s.momentum(cell) - p0).norm() < 1e-12 * p0.norm());
-    CHECK(s.energy(cell) == Approx(e0).epsilon(1e-12));
+    CHECK(s.energy(cell) == regolith::test::rel(e0, 1e-12));
   }
 }
 
@@ -44,7 +45,7 @@ TEST_CASE("the slip velocity falls to 1/e in about 1.7 ms and the grain overshoo
   for (const auto& s : traj)
     if (t_e < 0 && (s.gas_velocity - s.grain_velocity).norm() < slip0 / std::exp(1.0)) t_e = s.time;
   // PHYSICS-NOTES B: "about 1.7 ms" (independent route); within 5%.
-  CHECK(t_e == Approx(1.7e-3).epsilon(0.05));
+  CHECK(t_e == regolith::test::rel(1.7e-3, 0.05));
   bool overshoot = false;
   for (const auto& s : traj) overshoot = overshoot || s.grain_temperature > s.gas_temperature;
   CHECK(overshoot);
@@ -63,8 +64,8 @@ TEST_CASE("at long times both phases share the velocity and temperature the inva
       (s0.energy(cell) - 0.5 * (rg + rp) * v_eq.squaredNorm()) / (rg * cell.gas_cv() + rp * cell.grain_specific_heat);
   CHECK((s.gas_velocity - v_eq).norm() < 1e-6 * v_eq.norm());
   CHECK((s.grain_velocity - v_eq).norm() < 1e-6 * v_eq.norm());
-  CHECK(s.gas_temperature == Approx(t_eq).epsilon(1e-8));
-  CHECK(s.grain_temperature == Approx(t_eq).epsilon(1e-6));
+  CHECK(s.gas_temperature == regolith::test::rel(t_eq, 1e-8));
+  CHECK(s.grain_temperature == regolith::test::rel(t_eq, 1e-6));
 }
 
 TEST_CASE("two-phase input is checked") {

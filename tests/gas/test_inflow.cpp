@@ -3,6 +3,8 @@
 // forms, and the emission of a disk inflow.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <regolith/gas/inflow.hpp>
@@ -19,9 +21,8 @@ TEST_CASE("effusion: number flux n c_mean / 4 and energy flux 2 k T per crossing
   const double n = 1e20, T = 553;
   const Vec3 z = Vec3::UnitZ();
   const double c_mean = std::sqrt(8 * kB * T / (std::numbers::pi * m_h2o));
-  CHECK(inflow_number_flux(n, T, m_h2o, Vec3::Zero(), z) == doctest::Approx(n * c_mean / 4).epsilon(1e-14));
-  CHECK(inflow_energy_flux(n, T, m_h2o, Vec3::Zero(), z) ==
-        doctest::Approx(2 * kB * T * n * c_mean / 4).epsilon(1e-14));
+  CHECK(inflow_number_flux(n, T, m_h2o, Vec3::Zero(), z) == regolith::test::rel(n * c_mean / 4, 1e-14));
+  CHECK(inflow_energy_flux(n, T, m_h2o, Vec3::Zero(), z) == regolith::test::rel(2 * kB * T * n * c_mean / 4, 1e-14));
 }
 
 TEST_CASE("drifting-Maxwellian fluxes equal the Monte Carlo crossing rate of the volume distribution") {
@@ -58,9 +59,9 @@ TEST_CASE("a disk inflow emits the expected count with the flux-weighted velocit
   const Vec3 inward(0, 0, -1);
   DiskInflow disk(Vec3(0, 0, 4.0), inward, R, {{n, T, Vec3(0, 0, -U)}}, m_h2o);
   const double gamma = inflow_number_flux(n, T, m_h2o, Vec3(0, 0, -U), inward);
-  CHECK(disk.number_rate() == doctest::Approx(gamma * std::numbers::pi * R * R).epsilon(1e-12));
+  CHECK(disk.number_rate() == regolith::test::rel(gamma * std::numbers::pi * R * R, 1e-12));
   // Hypersonic exit (s = 3.6): the mass flow is close to rho U A (within the e^{-s^2} and 1/(2s^2) terms).
-  CHECK(disk.number_rate() * m_h2o == doctest::Approx(rho * U * std::numbers::pi * R * R).epsilon(0.01));
+  CHECK(disk.number_rate() * m_h2o == regolith::test::rel(rho * U * std::numbers::pi * R * R, 0.01));
 
   const double dt = 1e-6, weight = disk.number_rate() * dt / 1000.3;  // ~1000.3 per step
   Rng rng(7, 0, 0);
@@ -81,8 +82,7 @@ TEST_CASE("a disk inflow emits the expected count with the flux-weighted velocit
   const double I1 = 0.5 * std::exp(-s * s) + s * 0.5 * sp * std::erfc(-s);
   const double I2 = 0.5 * s * std::exp(-s * s) + (s * s + 0.5) * 0.5 * sp * std::erfc(-s);
   const double mean_vn = vmp * I2 / I1;
-  CHECK(-vz / static_cast<double>(total) ==
-        doctest::Approx(mean_vn).epsilon(5 * vmp * 0.7 / mean_vn / std::sqrt(total)));
+  CHECK(-vz / static_cast<double>(total) == regolith::test::rel(mean_vn, 5 * vmp * 0.7 / mean_vn / std::sqrt(total)));
   // Uniform in area: <r^2> = R^2 / 2 (sigma R^2 / sqrt(12 N)).
-  CHECK(r2 / static_cast<double>(total) == doctest::Approx(R * R / 2).epsilon(5.0 / std::sqrt(3.0 * total)));
+  CHECK(r2 / static_cast<double>(total) == regolith::test::rel(R * R / 2, 5.0 / std::sqrt(3.0 * total)));
 }

@@ -3,6 +3,8 @@
 // at full accommodation having the diffuse distributions (chi-square).
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <boost/math/distributions/chi_squared.hpp>
 #include <cmath>
 #include <numbers>
@@ -110,7 +112,7 @@ TEST_CASE("CLL accommodation coefficients: normal energy alpha_n, tangential mom
     CHECK(std::abs(mean_ur2 - (an + (1 - an) * ui * ui)) < 5 * sd_ur2);
     const double mean_t = t / n, var_t = t2 / n - mean_t * mean_t;
     CHECK(std::abs(mean_t - std::sqrt(1 - at) * ut) < 5 * std::sqrt(at / 2 / n));
-    CHECK(var_t == doctest::Approx(at / 2).epsilon(5 * std::sqrt(2.0 / n)));
+    CHECK(var_t == regolith::test::rel(at / 2, 5 * std::sqrt(2.0 / n)));
     // Rotational (zeta = 2, Lord's kernel): <x'> = alpha_n + (1 - alpha_n) x.
     CHECK(std::abs(x / n - (an + (1 - an) * x_in)) < 5 * std::sqrt((2 * an * (1 - an) * x_in + an * an) / n) + 1e-3);
   }

@@ -1,6 +1,8 @@
 // Files written by io/ read back to the same numbers.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <regolith/io/csv.hpp>
@@ -45,8 +47,8 @@ TEST_CASE("VTK cell fields on a uniform grid read back with their dimensions") {
   CHECK(d.dimensions == std::array<long, 3>{4, 3, 2});
   CHECK(d.cell_count == 6);
   REQUIRE(d.scalars.count("number_density") == 1);
-  CHECK(d.scalars.at("number_density")[5] == doctest::Approx(6e20).epsilon(1e-9));
-  CHECK(d.vectors.at("velocity")[3 * 4 + 1] == doctest::Approx(-4.0));
+  CHECK(d.scalars.at("number_density")[5] == regolith::test::rel(6e20, 1e-9));
+  CHECK(d.vectors.at("velocity")[3 * 4 + 1] == regolith::test::rel(-4.0, 1e-12));
   CHECK_THROWS_AS(io::write_vtk_uniform_cells(path, {nx, ny, nz}, Vec3::Zero(), Vec3::Ones(),
                                               io::VtkFields{}.scalar("short", {1.0})),
                   invalid_argument);
@@ -69,7 +71,7 @@ TEST_CASE("VTK rectilinear grids, point clouds and polylines read back") {
   CHECK(q.dataset == "POLYDATA");
   CHECK(q.point_count == 2);
   CHECK(q.points[4] == 4.0);  // column 1 = (2, 4, 6): y
-  CHECK(q.scalars.at("radius")[1] == doctest::Approx(2e-4));
+  CHECK(q.scalars.at("radius")[1] == regolith::test::rel(2e-4, 1e-9));
 
   const auto lines = (dir / "regolith_lines.vtk").string();
   io::write_vtk_polylines(lines, {{Vec3(0, 0, 0), Vec3(1, 0, 0)}, {Vec3(0, 1, 0), Vec3(0, 2, 0), Vec3(0, 3, 1)}});
