@@ -113,7 +113,8 @@ class Rng {
   /// s >= 0 uses the envelope (|z| + s) exp(-z^2), z = u - s (acceptance >= 1/2);
   /// s < 0 uses the Rayleigh tail z exp(-z^2), z > -s, accepted with (z + s) / z.
   double flux_normal_speed_ratio(double s) noexcept {
-    if (s >= 0.0) {
+    if (s == 0.0) return std::sqrt(-std::log(uniform_pos()));  // gas at rest: Rayleigh, exact
+    if (s > 0.0) {
       const double p_rayleigh = 1.0 / (1.0 + std::sqrt(std::numbers::pi) * s);
       for (;;) {
         double z;
