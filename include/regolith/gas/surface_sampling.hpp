@@ -1,0 +1,159 @@
+// Surface sampling on walls: incident and reflected fluxes of number, momentum and energy
+// per surface element, giving pressure, shear stress and heat flux (Bird 1994, section
+// 11.1, "surface properties"), time averaged with standard errors from batch means.
+//
+// Per element of area A over a sampling time t, with F_N the weight and sums over the
+// simulated molecules that hit it (n the unit normal into the gas, t_hat a tangent):
+//   number flux     N_in F_N / (A t)
+//   pressure        p = F_N / (A t) sum m [ (v_in . n)_- + (v_out . n)_+ ]   (|normal momentum| in + out)
+//   shear stress    tau = F_N / (A t) sum m (v_in - v_out) . t_hat          (tangential momentum given to the wall)
+//   heat flux       q = F_N / (A t) sum [ (1/2 m v_in^2 + e_in) - (1/2 m v_out^2 + e_out) ]   (to the wall)
+// Recording order decides the floating-point sums: an engine running its move in
+// parallel records hits into a HitLog per thread and merges them in molecule order, so
+// the fields are bitwise the same for any thread count.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+
+namespace regolith::gas {
+
+/// One molecule's interaction with a surface element.
+struct SurfaceHit {
+  std::uint64_t molecule;  ///< index used to order the hits deterministically
+  std::uint32_t element;
+  double mass;                                   ///< [kg]
+  Vec3 velocity_in, velocity_out;                ///< [m/s]
+  double internal_in = 0.0, internal_out = 0.0;  ///< rotational + vibrational energy [J]
+};
+
+/// Hits collected by one thread during a move; merged in molecule order.
+class HitLog {
+ public:
+  void add(const SurfaceHit& h) { hits_.push_back(h); }
+  void clear() noexcept { hits_.clear(); }
+  [[nodiscard]] const std::vector<SurfaceHit>& hits() const noexcept { return hits_; }
+  /// Merges several thread logs into one list ordered by (molecule, element, order within a molecule).
+  static std::vector<SurfaceHit> merge(std::vector<HitLog>& logs) {
+    std::vector<SurfaceHit> all;
+    for (auto& l : logs) all.insert(all.end(), l.hits_.begin(), l.hits_.end());
+    std::stable_sort(all.begin(), all.end(),
+                     [](const SurfaceHit& a, const SurfaceHit& b) { return a.molecule < b.molecule; });
+    return all;
+  }
+
+ private:
+  std::vector<SurfaceHit> hits_;
+};
+
+/// Time-averaged surface fields of one element, with standard errors of the batch means.
+struct SurfaceFields {
+  double number_flux = 0, number_flux_error = 0;    ///< incident [1/(m^2 s)]
+  double pressure = 0, pressure_error = 0;          ///< [Pa]
+  double shear_stress = 0, shear_stress_error = 0;  ///< along the element's tangent [Pa]
+  double heat_flux = 0, heat_flux_error = 0;        ///< into the wall [W/m^2]
+  long long batches = 0;
+};
+
+/// Flat surface elements (area, unit normal into the gas, unit tangent for the shear).
+class SurfaceSampler {
+ public:
+  struct Element {
+    double area;   ///< [m^2]
+    Vec3 normal;   ///< unit, into the gas
+    Vec3 tangent;  ///< unit, the direction of the reported shear stress
+  };
+
+  /// weight = F_N; time_step [s]; batch_steps: steps per batch (batch means give the errors).
+  SurfaceSampler(std::vector<Element> elements, double weight, double time_step, int batch_steps = 50)
+      : elements_(std::move(elements)),
+        weight_(require_positive("weight", weight)),
+        dt_(require_positive("time_step", time_step)),
+        batch_steps_(batch_steps) {
+    require(batch_steps > 0, "batch_steps must be positive");
+    for (const auto& e : elements_) {
+      require_positive("element area", e.area);
+      require(std::abs(e.normal.norm() - 1.0) < 1e-9 && std::abs(e.tangent.norm() - 1.0) < 1e-9,
+              "surface element normal and tangent must be unit vectors");
+    }
+    batch_.assign(elements_.size() * 4, 0.0);
+    sum_.assign(elements_.size() * 4, 0.0);
+    sum2_.assign(elements_.size() * 4, 0.0);
+  }
+
+  /// Records one hit into the current batch (serial; call in a deterministic order).
+  void record(const SurfaceHit& h) {
+    require(h.element < elements_.size(), "surface hit names an element that does not exist");
+    const Element& e = elements_[h.element];
+    double* b = &batch_[4 * h.element];
+    b[0] += 1.0;
+    b[1] += h.mass * (std::max(0.0, -h.velocity_in.dot(e.normal)) + std::max(0.0, h.velocity_out.dot(e.normal)));
+    b[2] += h.mass * (h.velocity_in - h.velocity_out).dot(e.tangent);
+    b[3] += (0.5 * h.mass * h.velocity_in.squaredNorm() + h.internal_in) -
+            (0.5 * h.mass * h.velocity_out.squaredNorm() + h.internal_out);
+  }
+  void record(const std::vector<SurfaceHit>& hits) {
+    for (const auto& h : hits) record(h);
+  }
+
+  /// Closes one step; every batch_steps steps the batch's fluxes join the averages.
+  void end_step() {
+    if (++steps_in_batch_ < batch_steps_) return;
+    const double t = dt_ * batch_steps_;
+    for (std::size_t i = 0; i < elements_.size(); ++i) {
+      const double scale = weight_ / (elements_[i].area * t);
+      for (int k = 0; k < 4; ++k) {
+        const double value = batch_[4 * i + k] * scale;
+        sum_[4 * i + k] += value;
+        sum2_[4 * i + k] += value * value;
+        batch_[4 * i + k] = 0.0;
+      }
+    }
+    ++batches_;
+    steps_in_batch_ = 0;
+  }
+
+  /// Averages over the completed batches (errors: sd of batch means / sqrt(batches)).
+  [[nodiscard]] SurfaceFields fields(std::uint32_t element) const {
+    require(element < elements_.size(), "no such surface element");
+    SurfaceFields f;
+    f.batches = batches_;
+    if (batches_ == 0) return f;
+    const double nb = static_cast<double>(batches_);
+    double mean[4], err[4];
+    for (int k = 0; k < 4; ++k) {
+      mean[k] = sum_[4 * element + k] / nb;
+      const double var =
+          batches_ > 1 ? std::max(0.0, (sum2_[4 * element + k] / nb - mean[k] * mean[k]) * nb / (nb - 1)) : 0.0;
+      err[k] = std::sqrt(var / nb);
+    }
+    f.number_flux = mean[0];
+    f.number_flux_error = err[0];
+    f.pressure = mean[1];
+    f.pressure_error = err[1];
+    f.shear_stress = mean[2];
+    f.shear_stress_error = err[2];
+    f.heat_flux = mean[3];
+    f.heat_flux_error = err[3];
+    return f;
+  }
+
+  [[nodiscard]] std::size_t size() const noexcept { return elements_.size(); }
+  [[nodiscard]] long long batches() const noexcept { return batches_; }
+  [[nodiscard]] const Element& element(std::uint32_t i) const { return elements_.at(i); }
+
+ private:
+  std::vector<Element> elements_;
+  double weight_, dt_;
+  int batch_steps_;
+  int steps_in_batch_ = 0;
+  long long batches_ = 0;
+  std::vector<double> batch_, sum_, sum2_;
+};
+
+}  // namespace regolith::gas
