@@ -1,0 +1,127 @@
+// 2D axisymmetric DSMC geometry (Bird 1994, sections 12.2-12.3; the plume stage of
+// plume-surface-dsmc-dem.txt, II H, is simulated on an axisymmetric plane).
+//
+// Coordinates: x is the axial coordinate, y the radius r >= 0; molecules keep three
+// velocity components (axial, radial, azimuthal). A move is a straight 3D flight from
+// (x, r, 0) followed by a rotation about the axis back into the (x, r) plane, which
+// rotates the velocity with it: exact, so radius and angular momentum r v_theta follow the
+// 3D straight line.
+// Cells are annuli of volume pi (r1^2 - r0^2) dx. Radial weighting (Bird 12.3): the weight
+// of a molecule is F_N w(r) with w = max(r_c / r_ref, w_min) at the cell centre, so cells
+// far from the axis are not crowded and cells near it are not starved; a molecule moving
+// from a cell of weight w1 into one of weight w2 is cloned (w1 > w2) or removed (w1 < w2)
+// with probability |w1/w2 - 1| (fractional part), which keeps the expected number of real
+// molecules unchanged.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+#include "regolith/core/random.hpp"
+
+namespace regolith::gas {
+
+/// Straight flight for time dt from (x[0], x[1] = r, 0) with velocity v (axial, radial,
+/// azimuthal), then rotation back into the (x, r) plane. x[2] stays 0.
+inline void axisymmetric_move(double* x, double* v, double dt) noexcept {
+  x[0] += v[0] * dt;
+  const double y = x[1] + v[1] * dt;
+  const double z = v[2] * dt;
+  const double r = std::sqrt(y * y + z * z);
+  if (r > 0.0) {
+    const double c = y / r, s = z / r;  // rotation by the azimuth travelled
+    const double vr = c * v[1] + s * v[2];
+    const double vt = -s * v[1] + c * v[2];
+    v[1] = vr;
+    v[2] = vt;
+  }
+  x[1] = r;
+  x[2] = 0.0;
+}
+
+/// Uniform grid in (x, r): nx axial by nr radial cells on [x0, x1] x [0, r_max].
+class AxisymmetricGrid {
+ public:
+  static constexpr int dimension = 2;
+  static constexpr bool axisymmetric = true;
+
+  /// radial_weighting: use w(r) = max(r_c / r_ref, w_min) with r_ref = r_max (1 = no weighting).
+  AxisymmetricGrid(double x0, double x1, double r_max, std::array<int, 2> cells, bool radial_weighting = false,
+                   double min_weight = 0.0)
+      : x0_(require_finite("x0", x0)),
+        x1_(x1),
+        r_max_(require_positive("r_max", r_max)),
+        n_(cells),
+        weighting_(radial_weighting) {
+    require_greater("x1 (must exceed x0)", x1, x0);
+    require(cells[0] >= 1 && cells[1] >= 1, "axisymmetric grid needs at least one cell along x and r");
+    hx_ = (x1 - x0) / cells[0];
+    hr_ = r_max / cells[1];
+    inv_hx_ = 1.0 / hx_;
+    inv_hr_ = 1.0 / hr_;
+    // Default floor: the weight of the first ring, so no cell has weight below it.
+    w_min_ = min_weight > 0.0 ? min_weight : 0.5 / cells[1];
+  }
+
+  [[nodiscard]] std::uint32_t cell_count() const noexcept { return static_cast<std::uint32_t>(n_[0] * n_[1]); }
+  [[nodiscard]] const std::array<int, 2>& cells() const noexcept { return n_; }
+  [[nodiscard]] std::uint32_t cell_of(double x, double r, double /*z*/) const noexcept {
+    const int i = std::min(static_cast<int>(std::max((x - x0_) * inv_hx_, 0.0)), n_[0] - 1);
+    const int j = std::min(static_cast<int>(std::max(r * inv_hr_, 0.0)), n_[1] - 1);
+    return static_cast<std::uint32_t>(i + n_[0] * j);
+  }
+  [[nodiscard]] int axial_index(std::uint32_t c) const noexcept {
+    return static_cast<int>(c % static_cast<std::uint32_t>(n_[0]));
+  }
+  [[nodiscard]] int radial_index(std::uint32_t c) const noexcept {
+    return static_cast<int>(c / static_cast<std::uint32_t>(n_[0]));
+  }
+  /// Annulus volume pi (r1^2 - r0^2) dx [m^3].
+  [[nodiscard]] double cell_volume(std::uint32_t c) const noexcept {
+    const int j = radial_index(c);
+    const double r0 = j * hr_, r1 = r0 + hr_;
+    return std::numbers::pi * (r1 * r1 - r0 * r0) * hx_;
+  }
+  /// Radius of the cell centre [m].
+  [[nodiscard]] double cell_radius(std::uint32_t c) const noexcept { return (radial_index(c) + 0.5) * hr_; }
+  [[nodiscard]] double cell_axial(std::uint32_t c) const noexcept { return x0_ + (axial_index(c) + 0.5) * hx_; }
+  /// Relative weight w of the cell's molecules (1 without radial weighting).
+  [[nodiscard]] double weight_factor(std::uint32_t c) const noexcept {
+    return weighting_ ? std::max(cell_radius(c) / r_max_, w_min_) : 1.0;
+  }
+  [[nodiscard]] bool radial_weighting() const noexcept { return weighting_; }
+  /// A position uniform in the annulus volume: x uniform, r with pdf ~ r.
+  [[nodiscard]] Vec3 sample_in_cell(std::uint32_t c, Rng& rng) const noexcept {
+    const int i = axial_index(c), j = radial_index(c);
+    const double r0 = j * hr_, r1 = r0 + hr_;
+    const double r = std::sqrt(r0 * r0 + (r1 * r1 - r0 * r0) * rng.uniform());
+    return {x0_ + (i + rng.uniform()) * hx_, r, 0.0};
+  }
+  [[nodiscard]] double x_min() const noexcept { return x0_; }
+  [[nodiscard]] double x_max() const noexcept { return x1_; }
+  [[nodiscard]] double r_max() const noexcept { return r_max_; }
+  [[nodiscard]] double axial_spacing() const noexcept { return hx_; }
+  [[nodiscard]] double radial_spacing() const noexcept { return hr_; }
+
+  /// Copies to make of a molecule that moved from a cell of weight w_from into one of
+  /// weight w_to (0: remove it; 1: keep; 2+: keep and clone), drawn so the expectation is
+  /// w_from / w_to.
+  [[nodiscard]] static int weighting_copies(double w_from, double w_to, Rng& rng) noexcept {
+    const double ratio = w_from / w_to;
+    const auto whole = static_cast<int>(ratio);
+    return whole + (rng.uniform() < ratio - whole ? 1 : 0);
+  }
+
+ private:
+  double x0_, x1_, r_max_;
+  std::array<int, 2> n_;
+  bool weighting_;
+  double hx_ = 0, hr_ = 0, inv_hx_ = 0, inv_hr_ = 0, w_min_ = 0;
+};
+
+}  // namespace regolith::gas
