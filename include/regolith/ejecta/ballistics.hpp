@@ -1,0 +1,556 @@
+// Ballistic (Kepler) flight of ejecta over a spherical Moon: lunar-meteoroid-ejecta-model.txt
+// section 4.3, eqs. 4.26-4.34 (orbit elements), 4.40-4.50 (crater and asset on the surface)
+// and 4.52-4.77 (asset at a height above the surface), with the corrections of
+// PHYSICS-NOTES.md section D.
+//
+// Conventions. nu = v^2 / v_esc^2 with v_esc the surface escape speed; R = r_s / r_m;
+// psi = D / r_m the central angle of the ground distance D, delta = psi / 2. gamma_p is the
+// launch zenith angle (0 = straight up). The final zenith gamma_s is that of the *reversed*
+// velocity at the target ("where it comes from"), so a particle still rising when it reaches
+// the target has gamma_s > pi/2 (branch ascending, F > 0).
+//
+// Numerics. Every form below is written without the cancellations of the printed ones:
+//   * 1 - nu is formed as (v_esc - v)(v_esc + v) / v_esc^2 (near-escape launches);
+//   * 4.41: nu = sin(delta) / (2 sin(gamma) cos(gamma - delta));
+//   * 4.62: 1/nu = sin(gamma) [2 sin(delta) cos(gamma - delta) - sin(gamma) h/r_s] / sin^2(delta)
+//     (the bracket K = 1 - (h/r_s)/(2 sin^2 delta) of PHYSICS-NOTES D);
+//   * 4.77: r_s/r_m = nu s^2 / (sin^2 delta - nu s sin(2 delta - gamma)), and the height
+//     h = r_s - r_m from its exact difference form;
+//   * 4.66/4.67: the ground distance to a target radius is the root of the quadratic
+//     A t^2 - 2 B t + C = 0 in t = tan(delta) (A = 1 - nu s^2 (1 + 1/R), B = nu s c,
+//     C = nu s^2 h/r_s), which is eq. 4.66 cleared of F; the ascending root is
+//     delta = atan2(C, q), the descending one atan2(q, A), q = B + sqrt(B^2 - A C). This fixes
+//     the quadrant of 4.66 (delta in [0, pi), ranges beyond pi r_m included);
+//   * 4.44/4.68: the two zenith roots from Vieta's product, so neither loses digits.
+// Functions that can fail (no orbit reaches the target, the orbit escapes) return
+// std::optional: an empty result means "no such trajectory", never a NaN.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "regolith/core/constants.hpp"
+#include "regolith/core/errors.hpp"
+
+namespace regolith::ejecta {
+
+/// A spherical, non-rotating gravitating body (default: the Moon of the reference).
+struct Body {
+  double radius = lunar::radius;  ///< r_m [m]
+  double gm = lunar::gm;          ///< G M [m^3/s^2]
+  [[nodiscard]] double escape_speed() const noexcept { return std::sqrt(2.0 * gm / radius); }
+};
+inline constexpr Body moon{};
+
+/// Which crossing of a target radius: on the way up (F > 0) or on the way down (F < 0).
+enum class Branch { ascending, descending };
+
+// ---------------------------------------------------------------------------------------
+// Speed ratios
+// ---------------------------------------------------------------------------------------
+
+/// nu = v^2 / v_esc^2 at the surface.
+[[nodiscard]] inline double escape_ratio(double v, const Body& b = moon) noexcept {
+  const double ve = b.escape_speed();
+  return (v / ve) * (v / ve);
+}
+/// 1 - nu, formed without cancellation near escape: (v_esc - v)(v_esc + v) / v_esc^2.
+[[nodiscard]] inline double one_minus_escape_ratio(double v, const Body& b = moon) noexcept {
+  const double ve = b.escape_speed();
+  return (ve - v) * (ve + v) / (ve * ve);
+}
+
+// ---------------------------------------------------------------------------------------
+// Orbit elements (4.26-4.34)
+// ---------------------------------------------------------------------------------------
+
+/// Semi-major axis a = 1 / (2/r - v^2/GM) [m] (4.26, 4.29). +inf for a parabolic orbit,
+/// negative for a hyperbolic one (the usual convention).
+[[nodiscard]] inline double semi_major_axis(double r, double v, const Body& b = moon) {
+  require_positive("r", r);
+  require_non_negative("v", v);
+  const double ve_r = std::sqrt(2.0 * b.gm / r);  // local escape speed
+  const double one_minus = (ve_r - v) * (ve_r + v) / (ve_r * ve_r);
+  if (one_minus == 0.0) return std::numeric_limits<double>::infinity();
+  return 0.5 * r / one_minus;
+}
+/// Eccentricity (4.27, 4.30) as the sum of squares (r v^2/GM - 1)^2 sin^2(gamma) + cos^2(gamma).
+[[nodiscard]] inline double eccentricity(double r, double v, double zenith, const Body& b = moon) {
+  require_positive("r", r);
+  require_non_negative("v", v);
+  require_in_range("zenith", zenith, 0.0, std::numbers::pi);
+  const double k = r * v * v / b.gm - 1.0;
+  const double s = std::sin(zenith), c = std::cos(zenith);
+  return std::sqrt(k * k * s * s + c * c);
+}
+/// 4.31: a at the surface [m].
+[[nodiscard]] inline double semi_major_axis_surface(double v, const Body& b = moon) {
+  return semi_major_axis(b.radius, v, b);
+}
+/// 4.32: e at the surface.
+[[nodiscard]] inline double eccentricity_surface(double v, double zenith, const Body& b = moon) {
+  return eccentricity(b.radius, v, zenith, b);
+}
+/// 4.33: orbit radius at true anomaly beta [m] (a(1 - e^2) is the semi-latus rectum p).
+[[nodiscard]] inline double orbit_radius(double semi_latus_rectum, double e, double true_anomaly) noexcept {
+  return semi_latus_rectum / (1.0 + e * std::cos(true_anomaly));
+}
+/// 4.34: local zenith angle of the velocity at true anomaly beta, in [0, pi].
+[[nodiscard]] inline double orbit_zenith(double e, double true_anomaly) noexcept {
+  return std::atan2(1.0 + e * std::cos(true_anomaly), e * std::sin(true_anomaly));
+}
+/// Surface escape speed (4.28) [m/s].
+[[nodiscard]] inline double escape_speed(const Body& b = moon) noexcept { return b.escape_speed(); }
+
+namespace detail {
+inline void check_launch(double v, double zenith) {
+  require_non_negative("launch speed v", v);
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2);
+}
+inline void check_distance(double distance, const Body& b) {
+  require_positive("ground distance D", distance);
+  if (!(distance < 2.0 * std::numbers::pi * b.radius))
+    regolith::detail::throw_invalid("ground distance D", distance, "(0, 2 pi r_m)");
+}
+inline void check_height(double height) { require_non_negative("target height h", height); }
+}  // namespace detail
+
+// ---------------------------------------------------------------------------------------
+// Crater on the surface to a target on the surface (4.40-4.50)
+// ---------------------------------------------------------------------------------------
+
+/// 4.40: ground distance D [m] travelled before landing, D/(2 r_m) in [0, pi) from atan2.
+/// Empty when the orbit does not return (v >= v_esc).
+[[nodiscard]] inline std::optional<double> surface_range(double v, double zenith, const Body& b = moon) {
+  detail::check_launch(v, zenith);
+  if (one_minus_escape_ratio(v, b) <= 0.0) return std::nullopt;
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), c = std::cos(zenith);
+  const double delta = std::atan2(2.0 * nu * s * c, 1.0 - 2.0 * nu * s * s);
+  return 2.0 * b.radius * delta;
+}
+
+/// 4.41: launch speed [m/s] that lands at ground distance D for launch zenith gamma, written as
+/// nu = sin(delta) / (2 sin(gamma) cos(gamma - delta)). Empty when no bound orbit does it.
+[[nodiscard]] inline std::optional<double> surface_speed_for_range(double distance, double zenith,
+                                                                   const Body& b = moon) {
+  detail::check_distance(distance, b);
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2);
+  const double delta = 0.5 * distance / b.radius;
+  const double den = 2.0 * std::sin(zenith) * std::cos(zenith - delta);
+  if (!(den > 0.0)) return std::nullopt;
+  const double nu = std::sin(delta) / den;
+  if (!(nu < 1.0)) return std::nullopt;
+  return b.escape_speed() * std::sqrt(nu);
+}
+
+/// The two launch zenith angles of 4.44: `steep` (+ root, gamma <= gamma_opt) and `flat`
+/// (- root, gamma >= gamma_opt). A root below the horizon (gamma > pi/2) is empty.
+struct ZenithPair {
+  std::optional<double> steep;
+  std::optional<double> flat;
+};
+
+namespace detail {
+// Roots of t^2 - 2 nu cot(delta) t + P/sin^2(delta) = 0 in t = cot(gamma), with
+// P = sin^2(delta) (1 - 2 nu K); both from Vieta so that neither loses digits.
+inline ZenithPair zenith_roots(double nu, double delta, double p_term) {
+  const double sd = std::sin(delta), cd = std::cos(delta);
+  const double disc = nu * nu * cd * cd - p_term;
+  ZenithPair out;
+  if (disc < 0.0) return out;
+  const double root = std::sqrt(disc);
+  const double q = nu * cd + std::copysign(root, cd);  // |q| = |nu cd| + root
+  // t1 = q / sd, t2 = p_term / (sd q): cot(gamma) for both.
+  auto to_zenith = [](double num, double den) -> std::optional<double> {
+    // cot(gamma) = num / den with den > 0 assumed handled by caller: gamma = atan2(den, num).
+    const double g = std::atan2(den, num);
+    if (g < 0.0 || g > std::numbers::pi / 2) return std::nullopt;
+    return g;
+  };
+  if (q == 0.0) {  // delta = pi/2 and disc = 0: the double root cot(gamma) = 0
+    out.steep = std::numbers::pi / 2;
+    return out;
+  }
+  // gamma from cot = q/sd: atan2(sd, q) if q>0 else gamma > pi/2 (rejected).
+  const std::optional<double> g1 = q > 0.0 ? to_zenith(q, sd) : std::nullopt;
+  // cot = p_term / (sd q): write as atan2(sd q, p_term) with sign of (sd q) made positive.
+  std::optional<double> g2;
+  if (q > 0.0)
+    g2 = to_zenith(p_term, sd * q);
+  else
+    g2 = to_zenith(-p_term, -sd * q);
+  // Order: steep = smaller zenith.
+  if (g1 && g2) {
+    out.steep = std::min(*g1, *g2);
+    out.flat = std::max(*g1, *g2);
+  } else if (g1) {
+    out.steep = g1;
+  } else if (g2) {
+    out.steep = g2;
+  }
+  return out;
+}
+}  // namespace detail
+
+/// 4.44: launch zenith angles that land at ground distance D [m] with speed v [m/s].
+/// For D > pi r_m the (-) root lies below the horizon and is rejected (PHYSICS-NOTES D).
+[[nodiscard]] inline ZenithPair surface_zenith_for_range(double distance, double v, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  require_non_negative("launch speed v", v);
+  if (one_minus_escape_ratio(v, b) <= 0.0 || v == 0.0) return {};
+  const double nu = escape_ratio(v, b);
+  const double delta = 0.5 * distance / b.radius;
+  const double sd = std::sin(delta);
+  return detail::zenith_roots(nu, delta, sd * sd * (1.0 - 2.0 * nu));
+}
+
+/// 4.45: infimum of the launch zenith that reaches D (approached as v -> v_esc, never attained).
+[[nodiscard]] inline double surface_min_zenith(double distance, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  return 0.25 * distance / b.radius;
+}
+
+/// 4.46: largest ground distance [m] reachable with speed v (direct path). For nu >= 1/2 every
+/// distance up to 2 pi r_m is reachable (returned as 2 pi r_m); empty for v >= v_esc.
+[[nodiscard]] inline std::optional<double> surface_max_range(double v, const Body& b = moon) {
+  require_non_negative("launch speed v", v);
+  if (one_minus_escape_ratio(v, b) <= 0.0) return std::nullopt;
+  const double nu = escape_ratio(v, b);
+  if (nu >= 0.5) return 2.0 * std::numbers::pi * b.radius;
+  return 2.0 * b.radius * std::atan2(nu, std::sqrt(1.0 - 2.0 * nu));
+}
+
+/// 4.47: smallest launch speed [m/s] that reaches D, as nu_min = sin(delta) / (1 + sin(delta))
+/// (= tan(delta) tan(pi/4 - delta/2)); for D > pi r_m the infimum nu = 1/2.
+[[nodiscard]] inline double surface_min_speed(double distance, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  const double delta = 0.5 * distance / b.radius;
+  const double nu = delta <= std::numbers::pi / 2 ? std::sin(delta) / (1.0 + std::sin(delta)) : 0.5;
+  return b.escape_speed() * std::sqrt(nu);
+}
+
+/// 4.48: launch zenith of the minimum-speed trajectory to D: pi/4 + D/(4 r_m), pi/2 beyond pi r_m.
+[[nodiscard]] inline double surface_optimal_zenith(double distance, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  const double delta = 0.5 * distance / b.radius;
+  return delta <= std::numbers::pi / 2 ? std::numbers::pi / 4 + 0.5 * delta : std::numbers::pi / 2;
+}
+
+/// 4.49-4.50: at a surface target the orbit's symmetry gives v_s = v_p, gamma_s = gamma_p.
+struct Arrival {
+  double speed;   ///< [m/s]
+  double zenith;  ///< zenith of the reversed velocity [rad]; > pi/2 when still rising
+};
+[[nodiscard]] inline Arrival surface_arrival(double v, double zenith) {
+  detail::check_launch(v, zenith);
+  return {v, zenith};
+}
+
+// ---------------------------------------------------------------------------------------
+// Crater on the surface to a target at height h above it (4.52-4.77)
+// ---------------------------------------------------------------------------------------
+
+namespace detail {
+struct GeneralTerms {
+  double nu, s, c, ratio /* R = r_s/r_m */, h_over_rs, r_minus_1;
+};
+inline GeneralTerms general_terms(double v, double zenith, double height, const Body& b) {
+  check_launch(v, zenith);
+  check_height(height);
+  const double rs = b.radius + height;
+  return {escape_ratio(v, b), std::sin(zenith), std::cos(zenith), rs / b.radius, height / rs, height / b.radius};
+}
+}  // namespace detail
+
+/// 4.52: e cos(beta_s) at the target radius.
+[[nodiscard]] inline double e_cos_true_anomaly_at(double v, double zenith, double height, const Body& b = moon) {
+  const auto t = detail::general_terms(v, zenith, height, b);
+  return 2.0 * t.nu * t.s * t.s / t.ratio - 1.0;
+}
+
+/// 4.54 with the sign rule 4.55 (corrected: ascending, F > 0, arrives from below the local
+/// horizon). Returns c F = +/- sqrt(cos^2 gamma + (R - 1)(R + 1 - R/nu)), which stays finite
+/// for a horizontal launch; empty when the orbit never reaches the target radius.
+[[nodiscard]] inline std::optional<double> cos_zenith_times_f(double v, double zenith, double height, Branch branch,
+                                                              const Body& b = moon) {
+  const auto t = detail::general_terms(v, zenith, height, b);
+  if (t.nu == 0.0) return std::nullopt;
+  const double g2 = t.c * t.c + t.r_minus_1 * (t.ratio + 1.0 - t.ratio / t.nu);
+  if (g2 < 0.0) return std::nullopt;
+  if (branch == Branch::descending && one_minus_escape_ratio(v, b) <= 0.0) return std::nullopt;
+  const double g = std::sqrt(g2);
+  return branch == Branch::ascending ? g : -g;
+}
+
+/// 4.54: F itself (divides by cos(gamma): use cos_zenith_times_f for a horizontal launch).
+[[nodiscard]] inline std::optional<double> f_factor(double v, double zenith, double height, Branch branch,
+                                                    const Body& b = moon) {
+  const auto g = cos_zenith_times_f(v, zenith, height, branch, b);
+  if (!g) return std::nullopt;
+  return *g / std::cos(zenith);
+}
+
+/// 4.53: e sin(beta_s) at the target radius for the given branch.
+[[nodiscard]] inline std::optional<double> e_sin_true_anomaly_at(double v, double zenith, double height, Branch branch,
+                                                                 const Body& b = moon) {
+  const auto g = cos_zenith_times_f(v, zenith, height, branch, b);
+  if (!g) return std::nullopt;
+  const auto t = detail::general_terms(v, zenith, height, b);
+  return 2.0 * t.nu * t.s * (*g) / t.ratio;
+}
+
+/// 4.56: F from the geometry of a point (D, r_s) on the trajectory: (R - 1) tan(gamma)/tan(delta) - R.
+[[nodiscard]] inline double f_factor_at(double distance, double zenith, double height, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_height(height);
+  const double delta = 0.5 * distance / b.radius;
+  const double ratio = (b.radius + height) / b.radius;
+  return (height / b.radius) * std::tan(zenith) / std::tan(delta) - ratio;
+}
+
+/// 4.57: apoapsis radius r_max [m] (1 + e) / (2 (1 - nu)) r_m; +inf for v >= v_esc.
+[[nodiscard]] inline double max_radius(double v, double zenith, const Body& b = moon) {
+  detail::check_launch(v, zenith);
+  const double om = one_minus_escape_ratio(v, b);
+  if (om <= 0.0) return std::numeric_limits<double>::infinity();
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), c = std::cos(zenith);
+  const double k = 2.0 * nu - 1.0;
+  const double e = std::sqrt(k * k * s * s + c * c);
+  return b.radius * (1.0 + e) / (2.0 * om);
+}
+
+/// Apex height above the surface [m], r_max - r_m without cancellation:
+/// h_max / r_m = 2 nu cos^2(gamma) / (e + 1 - 2 nu) for nu <= 1/2. +inf for v >= v_esc.
+[[nodiscard]] inline double max_height(double v, double zenith, const Body& b = moon) {
+  detail::check_launch(v, zenith);
+  const double om = one_minus_escape_ratio(v, b);
+  if (om <= 0.0) return std::numeric_limits<double>::infinity();
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), c = std::cos(zenith);
+  const double k = 2.0 * nu - 1.0;
+  const double e = std::sqrt(k * k * s * s + c * c);
+  if (k <= 0.0) return b.radius * 2.0 * nu * c * c / (e - k);
+  return b.radius * ((1.0 + e) / (2.0 * om) - 1.0);
+}
+
+/// 4.58: smallest launch speed [m/s] whose apex reaches height h at launch zenith gamma ("keep
+/// out" speed): nu = R (R - 1) / (R^2 - sin^2 gamma).
+[[nodiscard]] inline double min_speed_to_height(double zenith, double height, const Body& b = moon) {
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2);
+  detail::check_height(height);
+  const double ratio = (b.radius + height) / b.radius;
+  const double s = std::sin(zenith);
+  const double nu = ratio * (height / b.radius) / (ratio * ratio - s * s);
+  return b.escape_speed() * std::sqrt(nu);
+}
+
+/// 4.59: launch zenith whose apex lies at height h for speed v: cos^2 = (R - 1)(R/nu - R - 1).
+/// Empty when no launch angle puts the apex there.
+[[nodiscard]] inline std::optional<double> apex_zenith_for_speed(double v, double height, const Body& b = moon) {
+  require_positive("launch speed v", v);
+  detail::check_height(height);
+  const double nu = escape_ratio(v, b);
+  const double ratio = (b.radius + height) / b.radius;
+  const double c2 = (height / b.radius) * (ratio / nu - ratio - 1.0);
+  if (c2 < 0.0 || c2 > 1.0) return std::nullopt;
+  return std::acos(std::sqrt(c2));
+}
+
+/// 4.60: launch zenith whose apex lies over ground distance D at height h, in the quadrant-safe
+/// form gamma_ap = atan2(R sin(delta), (R - 1) cos(delta)) (PHYSICS-NOTES D). A trajectory through
+/// (D, h) with gamma_p > gamma_ap is still rising there.
+[[nodiscard]] inline double apex_zenith_for_distance(double distance, double height, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_height(height);
+  const double delta = 0.5 * distance / b.radius;
+  const double ratio = (b.radius + height) / b.radius;
+  return std::atan2(ratio * std::sin(delta), (height / b.radius) * std::cos(delta));
+}
+
+/// 4.62: launch speed [m/s] through the point (D, h) at launch zenith gamma, with the
+/// cancellation-free bracket; empty when no orbit does it. May exceed v_esc (an elevated target
+/// can be hit on the way up by an escaping particle).
+[[nodiscard]] inline std::optional<double> speed_for_point(double distance, double zenith, double height,
+                                                           const Body& b = moon) {
+  detail::check_distance(distance, b);
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2);
+  detail::check_height(height);
+  const double delta = 0.5 * distance / b.radius;
+  const double sd = std::sin(delta), s = std::sin(zenith);
+  const double eta = height / (b.radius + height);
+  const double inv_nu = s * (2.0 * sd * std::cos(zenith - delta) - s * eta) / (sd * sd);
+  if (!(inv_nu > 0.0)) return std::nullopt;
+  return b.escape_speed() / std::sqrt(inv_nu);
+}
+
+/// Ground distance [m] at which the trajectory crosses height h on the given branch (4.66,
+/// solved as a quadratic in tan(delta), see the header note). Empty when the orbit never reaches
+/// that height, or for the descending branch of an unbound orbit.
+[[nodiscard]] inline std::optional<double> distance_to_height(double v, double zenith, double height, Branch branch,
+                                                              const Body& b = moon) {
+  const auto t = detail::general_terms(v, zenith, height, b);
+  if (branch == Branch::descending && one_minus_escape_ratio(v, b) <= 0.0) return std::nullopt;
+  const double A = 1.0 - t.nu * t.s * t.s * (1.0 + 1.0 / t.ratio);
+  const double B = t.nu * t.s * t.c;
+  const double C = t.nu * t.s * t.s * t.h_over_rs;
+  const double disc = B * B - A * C;
+  if (disc < 0.0) return std::nullopt;
+  const double q = B + std::sqrt(disc);
+  if (q == 0.0) {  // vertical launch, or horizontal launch at the surface: no horizontal motion
+    if (t.nu == 0.0) return std::nullopt;
+    if (t.s == 0.0) return 0.0;  // straight up and down
+    // Horizontal launch (c = 0) at h = 0: the ascending crossing is the launch point itself;
+    // the descending one is where the orbit comes back: delta = atan2(0, A) in {0, pi}.
+    if (branch == Branch::ascending) return 0.0;
+    return 2.0 * b.radius * std::atan2(0.0, A);
+  }
+  const double delta = branch == Branch::ascending ? std::atan2(C, q) : std::atan2(q, A);
+  return 2.0 * b.radius * delta;
+}
+
+/// 4.77: radius r_s [m] of the trajectory over ground distance D (empty once the orbit has
+/// turned asymptotic, i.e. never gets that far).
+[[nodiscard]] inline std::optional<double> radius_at_distance(double distance, double v, double zenith,
+                                                              const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_launch(v, zenith);
+  const double delta = 0.5 * distance / b.radius;
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), sd = std::sin(delta);
+  const double den = sd * sd - nu * s * std::sin(2.0 * delta - zenith);
+  if (!(den > 0.0)) return std::nullopt;
+  return b.radius * nu * s * s / den;
+}
+
+/// Height above the surface [m] of the trajectory over ground distance D, from the exact
+/// difference of 4.77: h/r_m = sin(delta) [2 nu s cos(delta - gamma) - sin(delta)] / den. Negative
+/// after landing (the conic continued inside the Moon); empty where the orbit never reaches D.
+[[nodiscard]] inline std::optional<double> height_at_distance(double distance, double v, double zenith,
+                                                              const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_launch(v, zenith);
+  const double delta = 0.5 * distance / b.radius;
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), sd = std::sin(delta);
+  const double den = sd * sd - nu * s * std::sin(2.0 * delta - zenith);
+  if (!(den > 0.0)) return std::nullopt;
+  return b.radius * sd * (2.0 * nu * s * std::cos(delta - zenith) - sd) / den;
+}
+
+/// 4.68: launch zenith angles through the point (D, h) at speed v (bracket K cancellation-free).
+[[nodiscard]] inline ZenithPair zenith_for_point(double distance, double v, double height, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  require_non_negative("launch speed v", v);
+  detail::check_height(height);
+  if (v == 0.0) return {};
+  const double nu = escape_ratio(v, b);
+  const double delta = 0.5 * distance / b.radius;
+  const double sd = std::sin(delta);
+  const double eta = height / (b.radius + height);
+  return detail::zenith_roots(nu, delta, sd * sd * (1.0 - 2.0 * nu) + nu * eta);
+}
+
+/// 4.69: infimum of the launch zenith through (D, h) (as v -> v_esc, never attained):
+/// tan = sin(delta) / (cos(delta) + sqrt(r_m / r_s)).
+[[nodiscard]] inline double min_zenith_for_point(double distance, double height, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_height(height);
+  const double delta = 0.5 * distance / b.radius;
+  return std::atan2(std::sin(delta), std::cos(delta) + std::sqrt(b.radius / (b.radius + height)));
+}
+
+/// 4.71: largest ground distance [m] at which speed v can reach height h (direct path). Returns
+/// 2 pi r_m when every distance can be reached, empty when height h is out of reach.
+[[nodiscard]] inline std::optional<double> max_distance_to_height(double v, double height, const Body& b = moon) {
+  require_non_negative("launch speed v", v);
+  detail::check_height(height);
+  const double nu = escape_ratio(v, b);
+  const double eta = height / (b.radius + height);
+  const double num = nu * (nu - eta);            // nu [1 - R(1 - nu)] / R
+  const double den = 1.0 - 2.0 * nu + nu * eta;  // [R(1 - nu) - nu] / R
+  if (num < 0.0) return std::nullopt;
+  if (den <= 0.0) return 2.0 * std::numbers::pi * b.radius;
+  return 2.0 * b.radius * std::atan(std::sqrt(num / den));
+}
+
+/// 4.72-4.73: smallest launch speed [m/s] through (D, h), the positive root of
+/// cos^2(delta) nu^2 + (2 sin^2 delta - h/r_s) nu - sin^2 delta = 0 in its stable form
+/// (equal to 4.72-4.73; reduces to 4.47 at h = 0).
+[[nodiscard]] inline double min_speed_for_point(double distance, double height, const Body& b = moon) {
+  detail::check_distance(distance, b);
+  detail::check_height(height);
+  const double delta = 0.5 * distance / b.radius;
+  const double sd = std::sin(delta), cd = std::cos(delta);
+  const double eta = height / (b.radius + height);
+  if (cd < 0.0) {
+    // Beyond pi r_m the double root lies below the horizon: the infimum is the grazing launch
+    // (gamma -> pi/2), nu = sin^2(delta) / (2 sin^2(delta) - h/r_s) (1/2 at h = 0, as 4.47 says).
+    return b.escape_speed() * std::sqrt(sd * sd / (2.0 * sd * sd - eta));
+  }
+  const double bq = 2.0 * sd * sd - eta;
+  const double root = std::sqrt(bq * bq + 4.0 * sd * sd * cd * cd);
+  double nu;
+  if (bq >= 0.0)
+    nu = 2.0 * sd * sd / (bq + root);
+  else
+    nu = (root - bq) / (2.0 * cd * cd);
+  return b.escape_speed() * std::sqrt(nu);
+}
+
+/// 4.74: launch zenith of the minimum-speed trajectory through (D, h): cot(gamma) = nu_min cot(delta).
+[[nodiscard]] inline double optimal_zenith_for_point(double distance, double height, const Body& b = moon) {
+  const double vmin = min_speed_for_point(distance, height, b);
+  const double nu = escape_ratio(vmin, b);
+  const double delta = 0.5 * distance / b.radius;
+  if (std::cos(delta) < 0.0) return std::numbers::pi / 2;  // grazing infimum beyond pi r_m
+  return std::atan2(std::sin(delta), nu * std::cos(delta));
+}
+
+/// 4.75: speed [m/s] at height h: v_s^2 = v_p^2 - v_esc^2 h / r_s. Empty if h is out of reach.
+[[nodiscard]] inline std::optional<double> speed_at_height(double v, double height, const Body& b = moon) {
+  require_non_negative("launch speed v", v);
+  detail::check_height(height);
+  const double ve = b.escape_speed();
+  const double v2 = v * v - ve * ve * height / (b.radius + height);
+  if (v2 < 0.0) return std::nullopt;
+  return std::sqrt(v2);
+}
+
+/// 4.76: zenith of the reversed velocity at height h on the given branch:
+/// gamma_s = atan2(sin(gamma_p), -cos(gamma_p) F) (> pi/2 while rising).
+[[nodiscard]] inline std::optional<double> zenith_at_height(double v, double zenith, double height, Branch branch,
+                                                            const Body& b = moon) {
+  const auto g = cos_zenith_times_f(v, zenith, height, branch, b);
+  if (!g) return std::nullopt;
+  return std::atan2(std::sin(zenith), -*g);
+}
+
+/// Everything known about the trajectory where it crosses height h on one branch.
+struct Crossing {
+  double distance;  ///< ground distance from the crater [m]
+  double speed;     ///< [m/s]
+  double zenith;    ///< zenith of the reversed velocity [rad]
+};
+[[nodiscard]] inline std::optional<Crossing> crossing(double v, double zenith, double height, Branch branch,
+                                                      const Body& b = moon) {
+  const auto d = distance_to_height(v, zenith, height, branch, b);
+  if (!d) return std::nullopt;
+  const auto vs = speed_at_height(v, height, b);
+  const auto gs = zenith_at_height(v, zenith, height, branch, b);
+  if (!vs || !gs) return std::nullopt;
+  return Crossing{*d, *vs, *gs};
+}
+
+/// Apex ground distance [m] (half the surface range for a bound orbit; +inf when unbound).
+[[nodiscard]] inline double apex_distance(double v, double zenith, const Body& b = moon) {
+  detail::check_launch(v, zenith);
+  if (one_minus_escape_ratio(v, b) <= 0.0) return std::numeric_limits<double>::infinity();
+  const double nu = escape_ratio(v, b);
+  const double s = std::sin(zenith), c = std::cos(zenith);
+  return b.radius * std::atan2(2.0 * nu * s * c, 1.0 - 2.0 * nu * s * s);
+}
+
+}  // namespace regolith::ejecta
