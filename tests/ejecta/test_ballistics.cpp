@@ -8,6 +8,8 @@
 // by a TOMS 748 root-find on the dense output.
 #include <doctest/doctest.h>
 
+#include "rel_approx.hpp"
+
 #include <array>
 #include <boost/math/tools/roots.hpp>
 #include <boost/numeric/odeint.hpp>
@@ -358,5 +360,5 @@ TEST_CASE("escape and bad inputs are reported, not returned as NaN") {
   CHECK_THROWS_AS((void)ej::surface_range(100.0, 2.0), regolith::invalid_argument);
   CHECK_THROWS_AS((void)ej::surface_speed_for_range(0.0, 0.5), regolith::invalid_argument);
   CHECK_THROWS_AS((void)ej::speed_for_point(100.0, 0.5, -1.0), regolith::invalid_argument);
-  CHECK(ej::escape_speed() == doctest::Approx(2375.94).epsilon(2e-6));  // printed 2.376 km/s
+  CHECK(ej::escape_speed() == rel_approx(2375.94, 2e-6));  // printed 2.376 km/s
 }
