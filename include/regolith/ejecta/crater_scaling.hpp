@@ -10,6 +10,7 @@
 // U is the normal component of the impact speed (section 5.1, footnote 17).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -145,18 +146,30 @@ class Crater {
   [[nodiscard]] double max_speed() const noexcept { return has_ejecta() ? speed_at(x_min()) : 0.0; }
   /// Eq. 5.6: total ejected mass [kg] (0 without ejecta).
   [[nodiscard]] double total_mass() const noexcept { return has_ejecta() ? mass_inside(x_max()) : 0.0; }
-  /// Launch position [m] whose ejecta leave at speed v (inverse of 5.3, by bisection on the
-  /// monotonically falling speed; x_max for v <= 0, x_min for v >= v_max).
+  /// Launch position [m] whose ejecta leave at speed v: inverse of 5.3 by Newton's method on
+  /// ln v(x), safeguarded by bisection (ln v falls monotonically from x_min to x_max).
+  /// x_max for v <= 0, x_min for v >= v_max.
   [[nodiscard]] double position_for_speed(double v) const noexcept {
     if (v <= 0.0) return x_max();
-    if (v >= max_speed()) return x_min();
-    // Bisect in log(x_max - x) near the rim and log x elsewhere: 80 halvings reach round-off.
-    double lo = x_min(), hi = x_max();
-    for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (speed_at(mid) > v ? lo : hi) = mid;
+    const double vmax = max_speed();
+    if (v >= vmax) return x_min();
+    const double target = std::log(v), lo0 = x_min(), hi0 = x_max();
+    double lo = lo0, hi = hi0;
+    // Start from the power-law core, clamped into the bracket.
+    double x = std::clamp(lo0 * std::pow(v / vmax, -mat_.mu), lo0, 0.5 * (lo0 + hi0));
+    for (int it = 0; it < 100; ++it) {
+      const double g = std::log(speed_at(x)) - target;  // > 0 left of the root
+      if (g > 0.0)
+        lo = x;
+      else
+        hi = x;
+      const double dg = -1.0 / (mat_.mu * x) - mat_.p / (hi0 - x);
+      double xn = x - g / dg;
+      if (!(xn > lo && xn < hi)) xn = 0.5 * (lo + hi);
+      if (std::abs(xn - x) <= 1e-15 * x || hi - lo <= 1e-15 * hi) return xn;
+      x = xn;
     }
-    return 0.5 * (lo + hi);
+    return x;
   }
   /// Mass [kg] ejected faster than v (5.3-5.4 combined).
   [[nodiscard]] double mass_faster_than(double v) const noexcept {

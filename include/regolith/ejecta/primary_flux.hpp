@@ -214,6 +214,7 @@ class IsotropicPrimary {
  public:
   explicit IsotropicPrimary(double moon_escape_speed = 2375.94) : speeds_(moon_escape_speed) {}
   [[nodiscard]] double flux(double m_lo, double m_hi) const { return grun_flux(m_lo) - grun_flux(m_hi); }
+  [[nodiscard]] double flux_density(double m) const { return grun_flux_density(m); }
   [[nodiscard]] PrimaryImpact sample_kinematics(Rng& rng, double mass) const {
     const double v = speeds_.sample(rng);
     const double zen = sample_isotropic_impact_zenith(rng);
@@ -283,6 +284,7 @@ class TabulatedPrimary {
   [[nodiscard]] double flux(double m_lo, double m_hi) const {
     return total_ * (grun_flux(m_lo) - grun_flux(m_hi)) / grun_flux(m_ref_);
   }
+  [[nodiscard]] double flux_density(double m) const { return total_ * grun_flux_density(m) / grun_flux(m_ref_); }
   [[nodiscard]] PrimaryImpact sample_kinematics(Rng& rng, double mass) const {
     const double u = rng.uniform() * total_;
     auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), u);
