@@ -149,6 +149,10 @@ TEST_CASE("the scaling-law speed distribution integrates to one and its samplers
   // Restricted sampler on a window.
   const double v1 = 2 * sd.min_speed(), v2 = 0.2 * sd.max_speed();
   const double pw = sd.fraction_between(v1, v2);
+  const auto win = sd.window(v1, v2);
+  CHECK(win.fraction == rel_approx(pw, 1e-12));
+  CHECK(chi_square_p([&] { return std::log(sd.sample_in(rng, win)); }, [&](double t) { return logpdf(t) / pw; },
+                     std::log(v1), std::log(v2), 40, 40000) > 1e-3);
   CHECK(chi_square_p([&] { return std::log(sd.sample_between(rng, v1, v2)); }, [&](double t) { return logpdf(t) / pw; },
                      std::log(v1), std::log(v2), 40, 40000) > 1e-3);
 }

@@ -310,6 +310,21 @@ class EjectaSpeedDistribution {
   }
   /// A speed drawn by mass (launch position x with (x/a)^3 uniform: exact, no root-finding).
   [[nodiscard]] double sample(Rng& rng) const noexcept { return sample_position(rng, crater_.x_min(), x_cut_).second; }
+  /// The part of the distribution with speeds in [v1, v2]: its mass fraction and the launch
+  /// positions that bound it (one inversion of 5.3 per end, shared by fraction and sampling).
+  struct Window {
+    double fraction, x_fast, x_slow;
+  };
+  [[nodiscard]] Window window(double v1, double v2) const noexcept {
+    if (v2 <= v1 || v2 <= v_lower_ || v1 >= max_speed()) return {0.0, crater_.x_min(), crater_.x_min()};
+    const double xa = v2 >= max_speed() ? crater_.x_min() : crater_.position_for_speed(v2);
+    const double xb = v1 <= v_lower_ ? x_cut_ : crater_.position_for_speed(v1);
+    return {(crater_.mass_inside(xb) - crater_.mass_inside(xa)) / mass_, xa, xb};
+  }
+  /// A speed drawn by mass inside a window (needs w.fraction > 0).
+  [[nodiscard]] double sample_in(Rng& rng, const Window& w) const noexcept {
+    return sample_position(rng, w.x_fast, w.x_slow).second;
+  }
   /// A speed drawn by mass restricted to [v1, v2] (needs fraction_between(v1, v2) > 0).
   [[nodiscard]] double sample_between(Rng& rng, double v1, double v2) const noexcept {
     const double xa = v2 >= max_speed() ? crater_.x_min() : crater_.position_for_speed(v2);

@@ -198,7 +198,9 @@ class EjectaEnvironment {
     std::exception_ptr error;
     std::mutex error_mutex;
     Progress progress(static_cast<double>(n_chunks), "ejecta environment", "chunks");
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 1)
+#endif
     for (std::int64_t k = 0; k < static_cast<std::int64_t>(n_chunks); ++k) {
       try {
         std::vector<double> sum(lay.size, 0.0), sum2(lay.size, 0.0), contrib(lay.size, 0.0);
@@ -373,10 +375,10 @@ class EjectaEnvironment {
         if (!chord) continue;
         const auto window = hitting_speed_window(s.asset, *chord, gamma, s.body);
         if (!window) continue;
-        const double p = speeds.fraction_between(window->lo, window->hi);
-        if (!(p > 0.0)) continue;
-        w *= p;
-        v = speeds.sample_between(rng, window->lo, window->hi);
+        const auto part = speeds.window(window->lo, window->hi);
+        if (!(part.fraction > 0.0)) continue;
+        w *= part.fraction;
+        v = speeds.sample_in(rng, part);
         record(s, lay, rng, src, D, bearing_crater, offset, v, gamma, w, contrib, touched, hit_count);
       } else {
         rel = azimuth.sample(rng, imp.zenith);
