@@ -362,3 +362,26 @@ TEST_CASE("escape and bad inputs are reported, not returned as NaN") {
   CHECK_THROWS_AS((void)ej::speed_for_point(100.0, 0.5, -1.0), regolith::invalid_argument);
   CHECK(ej::escape_speed() == rel_approx(2375.94, 2e-6));  // printed 2.376 km/s
 }
+
+TEST_CASE("orbit elements 4.26-4.34 put the launch point on the conic with the launch zenith") {
+  const double ve = ej::moon.escape_speed();
+  regolith::Rng rng(10, 1);
+  for (int i = 0; i < 2000; ++i) {
+    const double v = rng.uniform(0.01, 0.999) * ve, g = rng.uniform(0.01, pi / 2 - 0.01);
+    const double a = ej::semi_major_axis_surface(v), e = ej::eccentricity_surface(v, g);
+    const double nu = ej::escape_ratio(v);
+    // 4.38-4.39: the launch true anomaly.
+    const double beta_p = std::atan2(2 * nu * std::sin(g) * std::cos(g), 2 * nu * std::sin(g) * std::sin(g) - 1);
+    const double p = a * (1 - e * e);
+    CHECK(ej::orbit_radius(p, e, beta_p) == rel_approx(ej::moon.radius, 1e-10));
+    CHECK(ej::orbit_zenith(e, beta_p) == rel_approx(g, 1e-9));
+    CHECK(a * (1 + e) == rel_approx(ej::max_radius(v, g), 1e-10));
+    // Vis-viva at the apoapsis: v_a r_a = v r_m sin(gamma) (angular momentum).
+    const double ra = a * (1 + e);
+    const double va = std::sqrt(ej::moon.gm * (2 / ra - 1 / a));
+    CHECK(va * ra == rel_approx(v * ej::moon.radius * std::sin(g), 1e-8));
+  }
+  CHECK(std::isinf(ej::semi_major_axis_surface(ve)));
+  CHECK(ej::semi_major_axis_surface(1.5 * ve) < 0.0);
+  CHECK(ej::eccentricity_surface(std::sqrt(0.5) * ve, pi / 2) == doctest::Approx(0.0).epsilon(1e-12));  // circular
+}

@@ -131,3 +131,30 @@ TEST_CASE("power-law indices convert as eqs. 4.16-4.19 and reproduce Table 5") {
     CHECK(p.delta == rel_approx(a / 3.0, 1e-12));        // 4.19
   }
 }
+
+TEST_CASE("selenographic distance, bearings and destination (4.80-4.91) are mutually consistent") {
+  const double rm = regolith::lunar::radius, d2r = std::numbers::pi / 180;
+  // Equator to pole: a quarter meridian, heading north, arriving heading north.
+  const ej::LatLon eq{0.0, 0.3}, np{std::numbers::pi / 2, 0.3};
+  CHECK(ej::great_circle_distance(eq, np) == rel_approx(std::numbers::pi / 2 * rm, 1e-14));
+  CHECK(ej::initial_bearing(eq, np) == doctest::Approx(0.0).epsilon(1e-14));
+  // Along the equator eastwards: bearing 90 deg both ends; long way = 2 pi r - short.
+  const ej::LatLon e2{0.0, 0.3 + 10 * d2r};
+  CHECK(ej::initial_bearing(eq, e2) == rel_approx(std::numbers::pi / 2, 1e-14));
+  CHECK(ej::final_bearing(eq, e2) == rel_approx(std::numbers::pi / 2, 1e-14));
+  CHECK(ej::great_circle_distance(eq, e2) + ej::great_circle_distance_long(eq, e2) ==
+        rel_approx(2 * std::numbers::pi * rm, 1e-14));
+  regolith::Rng rng(41, 0);
+  for (int i = 0; i < 1000; ++i) {
+    const ej::LatLon a{std::asin(rng.uniform(-0.99, 0.99)), rng.uniform(-3.0, 3.0)};
+    const ej::LatLon b{std::asin(rng.uniform(-0.99, 0.99)), rng.uniform(-3.0, 3.0)};
+    const double D = ej::great_circle_distance(a, b);
+    const auto c = ej::destination(a, D, ej::initial_bearing(a, b));
+    // Round trip lands on b (compare by distance, longitude wraps).
+    CHECK(ej::great_circle_distance(c, b) < 1e-6 * rm * 1e-3);
+    // Haversine identities 4.84-4.85.
+    const double h = ej::haversine(a, b);
+    CHECK(std::cos(D / rm) == doctest::Approx(1 - 2 * h).epsilon(1e-12));
+    CHECK(std::sin(D / rm) == doctest::Approx(2 * std::sqrt(h * (1 - h))).epsilon(1e-12));
+  }
+}
