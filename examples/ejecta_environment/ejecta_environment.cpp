@@ -10,6 +10,8 @@
 // the largest particle expected in the year, and writes CSV histograms and PNG plots.
 //
 // Usage: ejecta_environment [primaries] [primary-flux.csv reference-mass-kg]
+//        ejecta_environment --accuracy-cost   (error vs run time with and without importance
+//                                              sampling -> accuracy_cost.csv, docs/accuracy-cost.md)
 //   The optional CSV (columns speed_km_s, zenith_deg, azimuth_deg, flux_m2_yr, e.g. a MEM run
 //   converted to CSV) replaces the isotropic default.
 #include <cmath>
@@ -126,8 +128,40 @@ int run(const Env& env, const ej::EnvironmentSettings& s, const char* primary_na
 }
 }  // namespace
 
+// Relative 1-sigma error of the whole-asset hit rate vs wall time, both estimators.
+int accuracy_cost() {
+  const ej::EjectaEnvironment<> env;
+  regolith::io::CsvWriter csv("accuracy_cost.csv", {"sampling", "primaries", "ejecta_samples", "seconds",
+                                                    "hits_per_year", "relative_error", "figure_of_merit"});
+  std::printf("%-12s %10s %10s %14s %10s %12s\n", "sampling", "primaries", "seconds", "hits/yr", "rel.error",
+              "1/(err^2 t)");
+  for (const auto sampling : {ej::Sampling::importance, ej::Sampling::brute_force}) {
+    for (std::uint64_t n : {5000u, 20000u, 80000u, 320000u}) {
+      auto s = settings(sampling == ej::Sampling::importance ? n : 8 * n);
+      s.sampling = sampling;
+      s.seed = 7 + n;
+      const auto r = env.run(s);
+      double var = 0;
+      for (int f = 0; f < ej::face_count; ++f) {
+        const double e = r.faces[f].error * ej::face_area(s.asset, static_cast<ej::Face>(f));
+        var += e * e;
+      }
+      const double total = r.hits_per_second(s.asset);
+      const double rel = total > 0 ? std::sqrt(var) / total : 1.0;
+      const double fom = 1.0 / (rel * rel * r.seconds);
+      const bool is = sampling == ej::Sampling::importance;
+      std::printf("%-12s %10llu %10.2f %14.4g %10.3g %12.3g\n", is ? "importance" : "brute",
+                  static_cast<unsigned long long>(s.primaries), r.seconds, total * ej::seconds_per_year, rel, fom);
+      csv.row({is ? 1.0 : 0.0, double(s.primaries), double(r.ejecta_samples), r.seconds, total * ej::seconds_per_year,
+               rel, fom});
+    }
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
+    if (argc > 1 && std::string(argv[1]) == "--accuracy-cost") return accuracy_cost();
     const std::uint64_t n = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 200000;
     const auto s = settings(n);
     if (argc > 3) {
