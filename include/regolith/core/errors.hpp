@@ -45,11 +45,22 @@ inline std::string bound(const char* relation, double b) {
   os << relation << ' ' << b;
   return os.str();
 }
-[[noreturn]] inline void throw_invalid(std::string_view name, double value, std::string_view range) {
+// The failure paths are cold and never inlined: they keep hot callers small, and g++ 12
+// raises false -Wrestrict warnings on string building inlined into optimised callers.
+[[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_invalid(std::string_view name, double value,
+                                                                       std::string_view range) {
   std::string msg;
   msg.append("regolith: invalid ").append(name).append(" = ").append(format_value(value));
   msg.append(" (valid range: ").append(range).append(")");
   throw invalid_argument(msg);
+}
+[[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_outside(std::string_view name, double value, char open,
+                                                                       double lo, double hi, char close) {
+  throw_invalid(name, value, interval(open, lo, hi, close));
+}
+[[noreturn]] [[gnu::cold]] [[gnu::noinline]] inline void throw_not_above(std::string_view name, double value,
+                                                                         double b) {
+  throw_invalid(name, value, bound(">", b));
 }
 }  // namespace detail
 
@@ -74,22 +85,28 @@ inline double require_finite(std::string_view name, double value) {
 /// Throws invalid_argument unless lo <= value <= hi (closed interval).
 inline double require_in_range(std::string_view name, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi)) {
-    detail::throw_invalid(name, value, detail::interval('[', lo, hi, ']'));
+    detail::throw_outside(name, value, '[', lo, hi, ']');
   }
+  return value;
+}
+
+/// As above, with the range shown as `range_text` (e.g. "[0, pi/2]" for angles).
+inline double require_in_range(std::string_view name, double value, double lo, double hi, std::string_view range_text) {
+  if (!(value >= lo && value <= hi)) detail::throw_invalid(name, value, range_text);
   return value;
 }
 
 /// Throws invalid_argument unless lo <= value < hi (half-open interval).
 inline double require_in_half_open(std::string_view name, double value, double lo, double hi) {
   if (!(value >= lo && value < hi)) {
-    detail::throw_invalid(name, value, detail::interval('[', lo, hi, ')'));
+    detail::throw_outside(name, value, '[', lo, hi, ')');
   }
   return value;
 }
 
 /// Throws invalid_argument unless value > bound (strict lower bound).
 inline double require_greater(std::string_view name, double value, double bound) {
-  if (!(value > bound) || !std::isfinite(value)) detail::throw_invalid(name, value, detail::bound(">", bound));
+  if (!(value > bound) || !std::isfinite(value)) detail::throw_not_above(name, value, bound);
   return value;
 }
 

@@ -32,7 +32,6 @@
 
 #include "regolith/core/constants.hpp"
 #include "regolith/core/errors.hpp"
-#include "regolith/ejecta/checks.hpp"
 
 namespace regolith::ejecta {
 
@@ -80,7 +79,7 @@ enum class Branch { ascending, descending };
 [[nodiscard]] inline double eccentricity(double r, double v, double zenith, const Body& b = moon) {
   require_positive("r", r);
   require_non_negative("v", v);
-  detail::require_within("zenith", zenith, 0.0, std::numbers::pi, "[0, pi]");
+  require_in_range("zenith", zenith, 0.0, std::numbers::pi, "[0, pi]");
   const double k = r * v * v / b.gm - 1.0;
   const double s = std::sin(zenith), c = std::cos(zenith);
   return std::sqrt(k * k * s * s + c * c);
@@ -107,7 +106,7 @@ enum class Branch { ascending, descending };
 namespace detail {
 inline void check_launch(double v, double zenith) {
   require_non_negative("launch speed v", v);
-  detail::require_within("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
 }
 inline void check_distance(double distance, const Body& b) {
   require_positive("ground distance D", distance);
@@ -137,7 +136,7 @@ inline void check_height(double height) { require_non_negative("target height h"
 [[nodiscard]] inline std::optional<double> surface_speed_for_range(double distance, double zenith,
                                                                    const Body& b = moon) {
   detail::check_distance(distance, b);
-  detail::require_within("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
   const double delta = 0.5 * distance / b.radius;
   const double den = 2.0 * std::sin(zenith) * std::cos(zenith - delta);
   if (!(den > 0.0)) return std::nullopt;
@@ -340,7 +339,7 @@ inline GeneralTerms general_terms(double v, double zenith, double height, const 
 /// 4.58: smallest launch speed [m/s] whose apex reaches height h at launch zenith gamma ("keep
 /// out" speed): nu = R (R - 1) / (R^2 - sin^2 gamma).
 [[nodiscard]] inline double min_speed_to_height(double zenith, double height, const Body& b = moon) {
-  detail::require_within("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
   detail::check_height(height);
   const double ratio = (b.radius + height) / b.radius;
   const double s = std::sin(zenith);
@@ -377,7 +376,7 @@ inline GeneralTerms general_terms(double v, double zenith, double height, const 
 [[nodiscard]] inline std::optional<double> speed_for_point(double distance, double zenith, double height,
                                                            const Body& b = moon) {
   detail::check_distance(distance, b);
-  detail::require_within("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+  require_in_range("launch zenith", zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
   detail::check_height(height);
   const double delta = 0.5 * distance / b.radius;
   const double sd = std::sin(delta), s = std::sin(zenith);

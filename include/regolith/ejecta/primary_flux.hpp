@@ -25,7 +25,6 @@
 #include "regolith/core/constants.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/core/random.hpp"
-#include "regolith/ejecta/checks.hpp"
 #include "regolith/io/csv.hpp"
 
 namespace regolith::ejecta {
@@ -62,7 +61,7 @@ inline constexpr double seconds_per_year = 365.25 * 86400.0;
 /// Eq. 3.5: the NEO mass [kg] expected `chance` times (e.g. 0.05) over the whole Moon in `years`,
 /// m = (2.89e-11 * 4 pi r_m^2 * Y / n)^(1/0.9). (As printed it gives 8.60e5 kg, not 2.4e5 kg.)
 [[nodiscard]] inline double largest_neo_mass(double chance, double years, double moon_radius = lunar::radius) {
-  detail::require_within("chance", chance, 1e-300, 1.0, "(0, 1]");
+  require_in_range("chance", chance, 1e-300, 1.0, "(0, 1]");
   require_positive("years", years);
   const double area = 4.0 * std::numbers::pi * moon_radius * moon_radius;
   return std::pow(2.89e-11 * area * years / chance, 1.0 / 0.9);
@@ -71,7 +70,7 @@ inline constexpr double seconds_per_year = 365.25 * 86400.0;
 /// Eq. 3.1: probability density of the impact zenith alpha for an isotropic flux onto a plane,
 /// dP = 2 sin(alpha) cos(alpha) d alpha on [0, pi/2].
 [[nodiscard]] inline double isotropic_impact_zenith_pdf(double alpha) {
-  detail::require_within("impact zenith", alpha, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+  require_in_range("impact zenith", alpha, 0.0, std::numbers::pi / 2, "[0, pi/2]");
   return std::sin(2.0 * alpha);
 }
 /// Sample of eq. 3.1: sin^2(alpha) is uniform.
@@ -249,7 +248,7 @@ class TabulatedPrimary {
     for (std::size_t i = 0; i < rows_.size(); ++i) {
       const auto& r = rows_[i];
       require_positive("tabulated speed", r.speed);
-      detail::require_within("tabulated impact zenith", r.zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
+      require_in_range("tabulated impact zenith", r.zenith, 0.0, std::numbers::pi / 2, "[0, pi/2]");
       require_finite("tabulated azimuth", r.azimuth);
       require_non_negative("tabulated flux", r.flux);
       c += r.flux;

@@ -12,7 +12,6 @@
 #include <cmath>
 
 #include "regolith/core/errors.hpp"
-#include "regolith/ejecta/checks.hpp"
 
 namespace regolith::ejecta {
 
@@ -37,7 +36,7 @@ inline constexpr std::array<PorosityRange, 4> porosity_table{
 /// Eq. 2.1: bulk density from particle density and porosity.
 [[nodiscard]] inline double bulk_density_from_porosity(double particle_density, double porosity) {
   require_positive("particle_density", particle_density);
-  detail::require_within("porosity", porosity, 0.0, 1.0 - 1e-16, "[0, 1)");
+  require_in_range("porosity", porosity, 0.0, 1.0 - 1e-16, "[0, 1)");
   return particle_density * (1.0 - porosity);
 }
 

@@ -10,7 +10,6 @@
 
 #include "regolith/core/constants.hpp"
 #include "regolith/core/errors.hpp"
-#include "regolith/ejecta/checks.hpp"
 
 namespace regolith::ejecta {
 
@@ -25,7 +24,7 @@ inline double wrap_2pi(double a) noexcept {
   return a < 0.0 ? a + 2.0 * std::numbers::pi : a;
 }
 inline void check_point(const LatLon& p) {
-  ejecta::detail::require_within("latitude", p.latitude, -std::numbers::pi / 2, std::numbers::pi / 2, "[-pi/2, pi/2]");
+  require_in_range("latitude", p.latitude, -std::numbers::pi / 2, std::numbers::pi / 2, "[-pi/2, pi/2]");
   require_finite("longitude", p.longitude);
 }
 }  // namespace detail
