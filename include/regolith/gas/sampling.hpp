@@ -1,0 +1,291 @@
+// Macroscopic fields from DSMC molecules (plume-surface-dsmc-dem.txt, section II A: "the
+// temporal and/or ensemble average of the data is used to derive macroscopic properties";
+// Bird 1994, sections 1.4-1.5, 11.1).
+//
+// Per cell: n = N F_N / V, rho, mass-averaged velocity U, translational temperature per
+// axis T_k = (sum m c_k^2 - (sum m c_k)^2 / sum m) / (N k) and T_tr = mean of the three,
+// T_rot = 2 E_rot / (k sum zeta_rot), T_vib the temperature whose harmonic-oscillator energy
+// of the cell's modes equals E_vib, the overall T = (3 T_tr + zeta_r T_rot + zeta_v T_vib) /
+// (3 + zeta_r + zeta_v) with zeta_v = 2 E_vib / (N k T_vib) (Bird 1.31, 5.45), pressure
+// p = n k T_tr, dynamic pressure rho |U|^2 / 2, collisions per volume per time and the
+// collision frequency per molecule 2 N_coll / (N dt).
+// Time averages use the ratio of summed moments over the window; the standard error of
+// each field comes from batch means (batches of `batch_steps`, long enough that batches are
+// nearly independent).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <boost/math/tools/roots.hpp>
+
+#include "regolith/core/constants.hpp"
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+#include "regolith/gas/particles.hpp"
+#include "regolith/gas/species.hpp"
+
+namespace regolith::gas {
+
+/// Raw moments of one cell, summed over molecules (and over steps when averaging).
+struct CellMoments {
+  double count = 0, mass = 0;
+  double momentum[3] = {0, 0, 0};
+  double mv2[3] = {0, 0, 0};
+  double e_rot = 0, zeta_rot = 0, e_vib = 0;
+  double collisions = 0;
+  std::vector<double> species_count;  // per species (for T_vib of a mixture)
+
+  void add(const CellMoments& o) {
+    count += o.count;
+    mass += o.mass;
+    for (int d = 0; d < 3; ++d) {
+      momentum[d] += o.momentum[d];
+      mv2[d] += o.mv2[d];
+    }
+    e_rot += o.e_rot;
+    zeta_rot += o.zeta_rot;
+    e_vib += o.e_vib;
+    collisions += o.collisions;
+    if (species_count.size() < o.species_count.size()) species_count.resize(o.species_count.size(), 0.0);
+    for (std::size_t s = 0; s < o.species_count.size(); ++s) species_count[s] += o.species_count[s];
+  }
+};
+
+/// The fields of one cell.
+struct CellFields {
+  double number_density = 0, mass_density = 0;
+  Vec3 velocity = Vec3::Zero();
+  double t_tr = 0;
+  Vec3 t_axis = Vec3::Zero();
+  double t_rot = 0, t_vib = 0, temperature = 0;
+  double pressure = 0, dynamic_pressure = 0;
+  double collision_rate = 0;       ///< collisions per volume per time [1/(m^3 s)]
+  double collision_frequency = 0;  ///< collisions per molecule per time [1/s]
+
+  static constexpr int field_count = 16;
+  /// The fields as one list (order of names()).
+  [[nodiscard]] std::array<double, field_count> values() const noexcept {
+    return {number_density, mass_density, velocity[0], velocity[1], velocity[2], t_tr, t_axis[0], t_axis[1],
+            t_axis[2],      t_rot,        t_vib,       temperature, pressure,    dynamic_pressure, collision_rate,
+            collision_frequency};
+  }
+  static CellFields from_values(const std::array<double, field_count>& v) noexcept {
+    CellFields f;
+    f.number_density = v[0];
+    f.mass_density = v[1];
+    f.velocity = Vec3(v[2], v[3], v[4]);
+    f.t_tr = v[5];
+    f.t_axis = Vec3(v[6], v[7], v[8]);
+    f.t_rot = v[9];
+    f.t_vib = v[10];
+    f.temperature = v[11];
+    f.pressure = v[12];
+    f.dynamic_pressure = v[13];
+    f.collision_rate = v[14];
+    f.collision_frequency = v[15];
+    return f;
+  }
+  static constexpr std::array<const char*, field_count> names() noexcept {
+    return {"number_density", "mass_density", "u", "v", "w", "t_tr", "t_x", "t_y", "t_z", "t_rot", "t_vib",
+            "temperature", "pressure", "dynamic_pressure", "collision_rate", "collision_frequency"};
+  }
+};
+
+/// Species data the fields need (mass, rotational dof, vibrational quanta).
+class FieldModel {
+ public:
+  explicit FieldModel(std::span<const Species> species, bool vibration = true) {
+    for (const auto& s : species) {
+      mass_.push_back(s.mass);
+      zeta_rot_.push_back(s.rotational_dof);
+      std::vector<double> q;
+      if (vibration)
+        for (const double t : s.vib_temperatures) q.push_back(t);
+      theta_.push_back(std::move(q));
+    }
+  }
+  [[nodiscard]] std::size_t species_count() const noexcept { return mass_.size(); }
+  [[nodiscard]] double mass(int s) const noexcept { return mass_[static_cast<std::size_t>(s)]; }
+  [[nodiscard]] int zeta_rot(int s) const noexcept { return zeta_rot_[static_cast<std::size_t>(s)]; }
+
+  /// Moments of molecules [begin, end) of a store (one step, instantaneous).
+  [[nodiscard]] CellMoments moments(const ParticleStore& st, Index begin, Index end) const {
+    CellMoments m;
+    m.species_count.assign(species_count(), 0.0);
+    for (Index i = begin; i < end; ++i) {
+      const int s = st.species(i);
+      const double ms = mass_[static_cast<std::size_t>(s)];
+      const double* v = st.velocity(i);
+      m.count += 1;
+      m.mass += ms;
+      for (int d = 0; d < 3; ++d) {
+        m.momentum[d] += ms * v[d];
+        m.mv2[d] += ms * v[d] * v[d];
+      }
+      m.species_count[static_cast<std::size_t>(s)] += 1;
+      if (st.has_rotation()) {
+        m.e_rot += st.rotational_energy_of(i);
+        m.zeta_rot += zeta_rot_[static_cast<std::size_t>(s)];
+      }
+      if (const std::uint16_t* lv = st.vibrational_levels(i)) {
+        const auto& th = theta_[static_cast<std::size_t>(s)];
+        for (std::size_t k = 0; k < th.size(); ++k) m.e_vib += lv[k] * constants::boltzmann * th[k];
+      }
+    }
+    return m;
+  }
+
+  /// Fields of moments summed over `steps` steps, cell volume [m^3], weight F_N, step [s].
+  [[nodiscard]] CellFields fields(const CellMoments& m, double volume, double weight, double steps,
+                                  double time_step) const {
+    CellFields f;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    const double k = constants::boltzmann;
+    f.number_density = m.count * weight / (volume * steps);
+    f.mass_density = m.mass * weight / (volume * steps);
+    f.collision_rate = m.collisions * weight / (volume * steps * time_step);
+    if (m.count == 0) {
+      f.velocity.setConstant(nan);
+      f.t_tr = f.t_rot = f.t_vib = f.temperature = f.pressure = f.dynamic_pressure = f.collision_frequency = nan;
+      f.t_axis.setConstant(nan);
+      return f;
+    }
+    for (int d = 0; d < 3; ++d) {
+      f.velocity[d] = m.momentum[d] / m.mass;
+      f.t_axis[d] = (m.mv2[d] - m.momentum[d] * m.momentum[d] / m.mass) / (m.count * k);
+    }
+    f.t_tr = f.t_axis.mean();
+    f.collision_frequency = 2.0 * m.collisions / (m.count * time_step);
+    f.pressure = f.number_density * k * f.t_tr;
+    f.dynamic_pressure = 0.5 * f.mass_density * f.velocity.squaredNorm();
+    f.t_rot = m.zeta_rot > 0 ? 2.0 * m.e_rot / (k * m.zeta_rot) : nan;
+    const double zeta_r = m.zeta_rot / m.count;
+    f.t_vib = vibrational_temperature(m);
+    const double zeta_v = std::isfinite(f.t_vib) && f.t_vib > 0 ? 2.0 * m.e_vib / (m.count * k * f.t_vib) : 0.0;
+    double num = 3.0 * f.t_tr, den = 3.0;
+    if (zeta_r > 0) num += zeta_r * f.t_rot, den += zeta_r;
+    if (zeta_v > 0) num += zeta_v * f.t_vib, den += zeta_v;
+    f.temperature = num / den;
+    return f;
+  }
+
+  /// Temperature [K] at which the cell's harmonic modes hold E_vib (NaN without modes).
+  [[nodiscard]] double vibrational_temperature(const CellMoments& m) const {
+    std::vector<std::pair<double, double>> modes;  // (theta, molecules)
+    for (std::size_t s = 0; s < theta_.size() && s < m.species_count.size(); ++s)
+      for (const double th : theta_[s])
+        if (m.species_count[s] > 0) modes.emplace_back(th, m.species_count[s]);
+    if (modes.empty()) return std::numeric_limits<double>::quiet_NaN();
+    if (m.e_vib <= 0) return 0.0;
+    const double target = m.e_vib / constants::boltzmann;
+    // E(T)/k = sum N theta / (exp(theta/T) - 1), increasing in T: solve in log T.
+    auto residual = [&](double log_t) {
+      const double t = std::exp(log_t);
+      double e = 0;
+      for (const auto& [th, nmol] : modes) e += nmol * th / std::expm1(th / t);
+      return e / target - 1.0;
+    };
+    std::uintmax_t iters = 200;
+    const auto r = boost::math::tools::toms748_solve(residual, std::log(1e-3), std::log(1e7), boost::math::tools::eps_tolerance<double>(40), iters);
+    return std::exp(0.5 * (r.first + r.second));
+  }
+
+ private:
+  std::vector<double> mass_;
+  std::vector<int> zeta_rot_;
+  std::vector<std::vector<double>> theta_;
+};
+
+/// Time-averaged fields over a window with batch-means standard errors.
+class Sampler {
+ public:
+  Sampler(FieldModel model, std::vector<double> volumes, double weight, double time_step, int batch_steps = 50)
+      : model_(std::move(model)), volumes_(std::move(volumes)), weight_(weight), dt_(time_step),
+        batch_steps_(batch_steps) {
+    require_in_range("batch_steps", batch_steps, 1, 1e9);
+    const auto n = volumes_.size();
+    total_.assign(n, CellMoments{});
+    batch_.assign(n, CellMoments{});
+    sum_.assign(n, {});
+    sum2_.assign(n, {});
+    batches_.assign(n, 0);
+  }
+
+  /// One step: the store sorted by cell (index) and the collisions of each cell this step.
+  void accumulate(const ParticleStore& store, const CellIndex& index, const std::uint32_t* collisions) {
+    const auto n = static_cast<long long>(volumes_.size());
+#pragma omp parallel for schedule(static)
+    for (long long cl = 0; cl < n; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
+      CellMoments m = model_.moments(store, index.start[c], index.start[c + 1]);
+      m.collisions = collisions ? collisions[c] : 0.0;
+      batch_[c].add(m);
+    }
+    ++steps_in_batch_;
+    if (steps_in_batch_ == batch_steps_) close_batch();
+  }
+
+  [[nodiscard]] std::size_t cell_count() const noexcept { return volumes_.size(); }
+  [[nodiscard]] long long steps() const noexcept { return steps_total_ + steps_in_batch_; }
+  [[nodiscard]] long long completed_batches() const noexcept { return batches_done_; }
+  /// Time-averaged fields of a cell over all completed batches.
+  [[nodiscard]] CellFields mean(std::size_t c) const {
+    require(steps_total_ > 0, "no completed sampling batch yet");
+    return model_.fields(total_[c], volumes_[c], weight_, static_cast<double>(steps_total_), dt_);
+  }
+  /// Standard error of each field of a cell from the scatter of batch means (NaN with < 2 batches).
+  [[nodiscard]] CellFields standard_error(std::size_t c) const {
+    std::array<double, CellFields::field_count> e{};
+    const double b = batches_[c];
+    for (int k = 0; k < CellFields::field_count; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      if (b < 2) {
+        e[kk] = std::numeric_limits<double>::quiet_NaN();
+        continue;
+      }
+      const double mean = sum_[c][kk] / b;
+      const double var = std::max(0.0, (sum2_[c][kk] - b * mean * mean) / (b - 1.0));
+      e[kk] = std::sqrt(var / b);
+    }
+    return CellFields::from_values(e);
+  }
+  void reset() {
+    *this = Sampler(model_, volumes_, weight_, dt_, batch_steps_);
+  }
+
+ private:
+  void close_batch() {
+    const auto n = volumes_.size();
+    for (std::size_t c = 0; c < n; ++c) {
+      if (batch_[c].count > 0) {
+        const auto v = model_.fields(batch_[c], volumes_[c], weight_, batch_steps_, dt_).values();
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          sum_[c][k] += v[k];
+          sum2_[c][k] += v[k] * v[k];
+        }
+        ++batches_[c];
+      }
+      total_[c].add(batch_[c]);
+      batch_[c] = CellMoments{};
+    }
+    steps_total_ += steps_in_batch_;
+    steps_in_batch_ = 0;
+    ++batches_done_;
+  }
+  FieldModel model_;
+  std::vector<double> volumes_;
+  double weight_, dt_;
+  int batch_steps_;
+  std::vector<CellMoments> total_, batch_;
+  std::vector<std::array<double, CellFields::field_count>> sum_, sum2_;
+  std::vector<int> batches_;
+  int steps_in_batch_ = 0;
+  long long steps_total_ = 0, batches_done_ = 0;
+};
+
+}  // namespace regolith::gas

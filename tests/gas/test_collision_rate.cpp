@@ -1,0 +1,109 @@
+// Equilibrium collision rates of VHS gases against Bird's closed form (4.64), and the
+// NTC handling of small and fixed cell populations.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <regolith/gas.hpp>
+
+using namespace regolith;
+using namespace regolith::gas;
+
+namespace {
+// Bird (4.64): nu = 4 d^2 n sqrt(pi k T_ref / m) (T/T_ref)^(1-omega); per volume n nu / 2.
+double closed_form_rate(const Species& s, double n, double t) {
+  const double nu = 4.0 * s.diameter * s.diameter * n * std::sqrt(std::numbers::pi * constants::boltzmann * s.t_ref / s.mass) *
+                    std::pow(t / s.t_ref, 1.0 - s.omega);
+  return 0.5 * n * nu;
+}
+
+struct RateRun {
+  double measured, expected, sigma;
+};
+
+RateRun run_rate(const Species& s, double temperature, int cells_per_axis, double per_cell, int steps) {
+  const double n = 1e21;
+  const double h = 1e-3;
+  const double l = h * cells_per_axis;
+  CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(l), {cells_per_axis, cells_per_axis, cells_per_axis});
+  const double weight = n * h * h * h / per_cell;
+  const double nu = vhs_collision_frequency(s, n, temperature);
+  Dsmc sim(grid, Mixture(s), Vhs(Mixture(s)), NoInternal{}, DsmcSettings{0.2 / nu, weight, 42},
+           BoxBoundary::all(grid, Face::periodic));
+  sim.load(GasState{.number_density = n, .temperature = temperature});
+  // The loaded gas's own temperature and density fix the expected rate (removes the
+  // sampling fluctuation of the initial state from the comparison).
+  const CellFields f = sim.domain_fields();
+  sim.run(steps);
+  const double volume = l * l * l;
+  const double measured = static_cast<double>(sim.total_collisions()) * weight / (volume * steps * sim.settings().time_step);
+  const double expected = closed_form_rate(s, f.number_density, f.t_tr);
+  // Collision counts are nearly Poisson: relative sigma 1/sqrt(count).
+  return {measured, expected, 1.0 / std::sqrt(static_cast<double>(sim.total_collisions()))};
+}
+}  // namespace
+
+TEST_CASE("VHS equilibrium collision rate per volume matches Bird's closed form within 1%") {
+  for (const char* name : {"N2", "Ar"}) {
+    for (const double t : {300.0, 1000.0}) {
+      CAPTURE(name);
+      CAPTURE(t);
+      // 8000 cells x 20 molecules, nu dt = 0.2: 16000 collisions a step, 25 steps = 4e5
+      // collisions: sigma = 0.16%, so the 1% tolerance is > 6 sigma.
+      const auto r = run_rate(species(name), t, 20, 20, 25);
+      CHECK(r.sigma < 0.002);
+      CHECK(r.measured == doctest::Approx(r.expected).epsilon(0.01));
+    }
+  }
+}
+
+TEST_CASE("NTC with N*Nbar is unbiased in a single cell of a fixed population (N(N-1) would be 5% low)") {
+  // One periodic cell, 20 molecules: the population never fluctuates, the bias of N(N-1)
+  // would be 1/N = 5%. 200000 steps of 0.8 collisions -> ~1.6e5 collisions, sigma 0.25%.
+  const Species s = species("Ar");
+  const double n = 1e21, h = 1e-3, t = 300.0;
+  CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(h), {1, 1, 1});
+  const double weight = n * h * h * h / 20.0;
+  const double nu = vhs_collision_frequency(s, n, t);
+  Dsmc sim(grid, Mixture(s), Vhs(Mixture(s)), NoInternal{}, DsmcSettings{0.08 / nu, weight, 7},
+           BoxBoundary::all(grid, Face::periodic));
+  Rng rng(3, 0);
+  for (int i = 0; i < 20; ++i) sim.store().insert(Vec3(rng.uniform(0, h), rng.uniform(0, h), rng.uniform(0, h)), rng.maxwellian(t, s.mass));
+  sim.reset_sigma_g_max(t);
+  // Velocities of 20 molecules are far from a Maxwellian ensemble: the expected rate is the
+  // ensemble average over the actual, conserved energy, which for a single cell equals
+  // the closed form at the cell's kinetic temperature only on average over time. Use the
+  // exact temperature of the kinetic energy (momentum removed) as the reference.
+  Vec3 p = Vec3::Zero();
+  for (Index i = 0; i < 20; ++i) p += sim.store().velocity_vec(i);
+  for (Index i = 0; i < 20; ++i)
+    for (int d = 0; d < 3; ++d) sim.store().velocity(i)[d] -= p[d] / 20.0;
+  double e = 0;
+  for (Index i = 0; i < 20; ++i) e += 0.5 * s.mass * sim.store().velocity_vec(i).squaredNorm();
+  // Microcanonical gas of N molecules with zero momentum: 3(N-1) degrees of freedom.
+  const double t_kin = 2.0 * e / (3.0 * 19.0 * constants::boltzmann);
+  // Load nothing else; seed Nbar with the population by one step.
+  sim.run(200);
+  const auto before = sim.total_collisions();
+  const int steps = 200000;
+  sim.run(steps);
+  const double count = static_cast<double>(sim.total_collisions() - before);
+  const double measured = count * weight / (h * h * h * steps * sim.settings().time_step);
+  CHECK(1.0 / std::sqrt(count) < 0.003);
+  CHECK(measured == doctest::Approx(closed_form_rate(s, n, t_kin)).epsilon(0.012));
+}
+
+TEST_CASE("Cells with zero or one molecule offer no collisions and stay valid") {
+  const Species s = species("N2");
+  CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(1e-3), {2, 1, 1});
+  Dsmc sim(grid, Mixture(s), Vhs(Mixture(s)), NoInternal{}, DsmcSettings{1e-6, 1e10, 1},
+           BoxBoundary::all(grid, Face::specular));
+  sim.run(3);  // empty grid
+  CHECK(sim.total_collisions() == 0);
+  sim.store().insert(Vec3(2e-4, 5e-4, 5e-4), Vec3(0.0, 0.0, 0.0));
+  sim.reset_sigma_g_max(300);
+  sim.run(10);
+  CHECK(sim.total_collisions() == 0);
+  CHECK(sim.store().size() == 1);
+  CHECK(sim.cell_index().count(0) + sim.cell_index().count(1) == 1);
+}
