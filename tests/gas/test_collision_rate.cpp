@@ -5,14 +5,19 @@
 #include <cmath>
 #include <numbers>
 #include <regolith/gas.hpp>
+#include <string>
+
+#include "gas_check.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
+using regolith::gas::test::relative_error;
 
 namespace {
 // Bird (4.64): nu = 4 d^2 n sqrt(pi k T_ref / m) (T/T_ref)^(1-omega); per volume n nu / 2.
 double closed_form_rate(const Species& s, double n, double t) {
-  const double nu = 4.0 * s.diameter * s.diameter * n * std::sqrt(std::numbers::pi * constants::boltzmann * s.t_ref / s.mass) *
+  const double nu = 4.0 * s.diameter * s.diameter * n *
+                    std::sqrt(std::numbers::pi * constants::boltzmann * s.t_ref / s.mass) *
                     std::pow(t / s.t_ref, 1.0 - s.omega);
   return 0.5 * n * nu;
 }
@@ -22,6 +27,7 @@ struct RateRun {
 };
 
 RateRun run_rate(const Species& s, double temperature, int cells_per_axis, double per_cell, int steps) {
+  ScopedThreads serial(1);  // physics, not threading (see test_threads.cpp)
   const double n = 1e21;
   const double h = 1e-3;
   const double l = h * cells_per_axis;
@@ -36,7 +42,8 @@ RateRun run_rate(const Species& s, double temperature, int cells_per_axis, doubl
   const CellFields f = sim.domain_fields();
   sim.run(steps);
   const double volume = l * l * l;
-  const double measured = static_cast<double>(sim.total_collisions()) * weight / (volume * steps * sim.settings().time_step);
+  const double measured =
+      static_cast<double>(sim.total_collisions()) * weight / (volume * steps * sim.settings().time_step);
   const double expected = closed_form_rate(s, f.number_density, f.t_tr);
   // Collision counts are nearly Poisson: relative sigma 1/sqrt(count).
   return {measured, expected, 1.0 / std::sqrt(static_cast<double>(sim.total_collisions()))};
@@ -46,29 +53,35 @@ RateRun run_rate(const Species& s, double temperature, int cells_per_axis, doubl
 TEST_CASE("VHS equilibrium collision rate per volume matches Bird's closed form within 1%") {
   for (const char* name : {"N2", "Ar"}) {
     for (const double t : {300.0, 1000.0}) {
-      CAPTURE(name);
+      const std::string gas = name;
+      CAPTURE(gas);
       CAPTURE(t);
       // 8000 cells x 20 molecules, nu dt = 0.2: 16000 collisions a step, 25 steps = 4e5
       // collisions: sigma = 0.16%, so the 1% tolerance is > 6 sigma.
       const auto r = run_rate(species(name), t, 20, 20, 25);
       CHECK(r.sigma < 0.002);
-      CHECK(r.measured == doctest::Approx(r.expected).epsilon(0.01));
+      CAPTURE(r.measured);
+      CAPTURE(r.expected);
+      CHECK(relative_error(r.measured, r.expected) < 0.01);
     }
   }
 }
 
 TEST_CASE("NTC with N*Nbar is unbiased in a single cell of a fixed population (N(N-1) would be 5% low)") {
   // One periodic cell, 20 molecules: the population never fluctuates, the bias of N(N-1)
-  // would be 1/N = 5%. 200000 steps of 0.8 collisions -> ~1.6e5 collisions, sigma 0.25%.
+  // would be 1/N = 5%. 50000 steps of ~3 collisions -> ~1.5e5 collisions, sigma 0.26%;
+  // the microcanonical 20-molecule gas shifts <sigma g> by +0.3% (Gamma-function ratio of
+  // the pair-energy Beta distribution), inside the 1.2% (4.6 sigma) tolerance.
   const Species s = species("Ar");
   const double n = 1e21, h = 1e-3, t = 300.0;
   CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(h), {1, 1, 1});
   const double weight = n * h * h * h / 20.0;
   const double nu = vhs_collision_frequency(s, n, t);
-  Dsmc sim(grid, Mixture(s), Vhs(Mixture(s)), NoInternal{}, DsmcSettings{0.08 / nu, weight, 7},
+  Dsmc sim(grid, Mixture(s), Vhs(Mixture(s)), NoInternal{}, DsmcSettings{0.3 / nu, weight, 7},
            BoxBoundary::all(grid, Face::periodic));
   Rng rng(3, 0);
-  for (int i = 0; i < 20; ++i) sim.store().insert(Vec3(rng.uniform(0, h), rng.uniform(0, h), rng.uniform(0, h)), rng.maxwellian(t, s.mass));
+  for (int i = 0; i < 20; ++i)
+    sim.store().insert(Vec3(rng.uniform(0, h), rng.uniform(0, h), rng.uniform(0, h)), rng.maxwellian(t, s.mass));
   sim.reset_sigma_g_max(t);
   // Velocities of 20 molecules are far from a Maxwellian ensemble: the expected rate is the
   // ensemble average over the actual, conserved energy, which for a single cell equals
@@ -85,12 +98,13 @@ TEST_CASE("NTC with N*Nbar is unbiased in a single cell of a fixed population (N
   // Load nothing else; seed Nbar with the population by one step.
   sim.run(200);
   const auto before = sim.total_collisions();
-  const int steps = 200000;
+  const int steps = 50000;
   sim.run(steps);
   const double count = static_cast<double>(sim.total_collisions() - before);
   const double measured = count * weight / (h * h * h * steps * sim.settings().time_step);
   CHECK(1.0 / std::sqrt(count) < 0.003);
-  CHECK(measured == doctest::Approx(closed_form_rate(s, n, t_kin)).epsilon(0.012));
+  CAPTURE(measured / closed_form_rate(s, n, t_kin));
+  CHECK(relative_error(measured, closed_form_rate(s, n, t_kin)) < 0.012);
 }
 
 TEST_CASE("Cells with zero or one molecule offer no collisions and stay valid") {

@@ -28,13 +28,13 @@ namespace regolith::gas {
 
 /// Constants of one species pair, computed once.
 struct CollisionPair {
-  double mass_p = 0, mass_q = 0;  ///< [kg]
-  double reduced_mass = 0;        ///< m_p m_q / (m_p + m_q) [kg]
-  double diameter = 0;            ///< combined reference diameter [m]
-  double omega = 0.5;             ///< combined viscosity index (sets the LB translational dof 5 - 2 omega)
-  double t_ref = 273.0;           ///< [K]
-  double alpha = 1.0;             ///< VSS exponent
-  double sigma_g_coefficient = 0; ///< A_pq in sigma*g = A_pq (g^2)^(1-omega) [SI]
+  double mass_p = 0, mass_q = 0;   ///< [kg]
+  double reduced_mass = 0;         ///< m_p m_q / (m_p + m_q) [kg]
+  double diameter = 0;             ///< combined reference diameter [m]
+  double omega = 0.5;              ///< combined viscosity index (sets the LB translational dof 5 - 2 omega)
+  double t_ref = 273.0;            ///< [K]
+  double alpha = 1.0;              ///< VSS exponent
+  double sigma_g_coefficient = 0;  ///< A_pq in sigma*g = A_pq (g^2)^(1-omega) [SI]
 };
 
 /// What the collision loop asks of a collision model.
@@ -42,7 +42,7 @@ template <class M>
 concept CollisionModel = requires(const M m, int p, int q, double g2, Rng& rng, const Vec3& g_unit) {
   { m.species_count() } -> std::convertible_to<int>;
   { m.pair(p, q) } -> std::convertible_to<const CollisionPair&>;
-  { m.sigma_g(p, q, g2) } -> std::convertible_to<double>;    // sigma * g [m^3/s] at g^2 [m^2/s^2]
+  { m.sigma_g(p, q, g2) } -> std::convertible_to<double>;         // sigma * g [m^3/s] at g^2 [m^2/s^2]
   { m.scatter(rng, p, q, g_unit) } -> std::convertible_to<Vec3>;  // post-collision unit relative velocity
 };
 

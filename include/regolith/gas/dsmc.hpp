@@ -59,8 +59,8 @@ class Dsmc {
         exchange_(std::move(exchange)),
         settings_(settings),
         bounds_(std::move(bounds)...),
-        store_(check_weight(settings.weight), StoreLayout{Exchange::stores_rotation, exchange_.vibrational_modes(),
-                                                          mixture_.size() > 1}),
+        store_(check_weight(settings.weight),
+               StoreLayout{Exchange::stores_rotation, exchange_.vibrational_modes(), mixture_.size() > 1}),
         fields_(mixture_.species(), exchange_.vibrational_modes() > 0) {
     require_positive("time step [s]", settings.time_step);
     require(grid_.cell_count() > 0, "the grid has no cells");
@@ -109,7 +109,8 @@ class Dsmc {
           m.x[d] = box.lower[d] + (box.upper[d] - box.lower[d]) * rng.uniform();
           m.v[d] = state.drift[d] + std::sqrt(kb * t_axes[d] / sp.mass) * rng.normal();
         }
-        if (store_.has_rotation() && sp.rotational_dof > 0) m.e_rot = kb * state.t_rot() * gamma_variate(rng, sp.rotational_dof);
+        if (store_.has_rotation() && sp.rotational_dof > 0)
+          m.e_rot = kb * state.t_rot() * gamma_variate(rng, sp.rotational_dof);
         if (store_.vibrational_modes() > 0 && state.t_vib() > 0) {
           for (std::size_t j = 0; j < sp.vib_temperatures.size(); ++j) {
             const double level = std::floor(rng.exponential() * state.t_vib() / sp.vib_temperatures[j]);
@@ -148,7 +149,7 @@ class Dsmc {
     double* v = store_.velocities().data();
     std::uint32_t* cell = store_.cells();
     long long bad = -1;
-#pragma omp parallel for schedule(static) reduction(max : bad)
+#pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
     for (long long i = 0; i < n; ++i) {
       double* xi = x + 3 * i;
       double* vi = v + 3 * i;
@@ -165,7 +166,7 @@ class Dsmc {
   void collide() {
     const auto nc = static_cast<long long>(ncells_);
     std::uint64_t total = 0;
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total)
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total) if (store_.size() > parallel_threshold)
     for (long long cl = 0; cl < nc; ++cl) {
       const auto c = static_cast<std::uint32_t>(cl);
       Rng rng(settings_.seed, step_, c);
@@ -249,7 +250,9 @@ class Dsmc {
   }
 
  private:
-  static double check_weight(double w) { return require_positive("weight F_N (real molecules per simulated molecule)", w); }
+  static double check_weight(double w) {
+    return require_positive("weight F_N (real molecules per simulated molecule)", w);
+  }
   double volume_of_domain() const {
     double v = 0;
     for (std::uint32_t c = 0; c < ncells_; ++c) v += grid_.cell_volume(c);

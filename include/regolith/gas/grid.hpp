@@ -3,8 +3,8 @@
 // satisfying GasGrid, so the 2D axisymmetric grid of the next issue slots into the stepper.
 #pragma once
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <concepts>
 #include <cstdint>
 #include <limits>
@@ -19,7 +19,9 @@ struct Box {
   Vec3 lower = Vec3::Zero();
   Vec3 upper = Vec3::Zero();
   [[nodiscard]] double volume() const noexcept { return (upper - lower).cwiseMax(0.0).prod(); }
-  [[nodiscard]] Box intersection(const Box& o) const noexcept { return {lower.cwiseMax(o.lower), upper.cwiseMin(o.upper)}; }
+  [[nodiscard]] Box intersection(const Box& o) const noexcept {
+    return {lower.cwiseMax(o.lower), upper.cwiseMin(o.upper)};
+  }
 };
 
 /// What the stepper asks of a grid.
@@ -73,7 +75,8 @@ class CartesianGrid3 {
   [[nodiscard]] std::array<int, 3> ijk(std::uint32_t c) const noexcept {
     const int i = static_cast<int>(c % static_cast<std::uint32_t>(n_[0]));
     const auto r = c / static_cast<std::uint32_t>(n_[0]);
-    return {i, static_cast<int>(r % static_cast<std::uint32_t>(n_[1])), static_cast<int>(r / static_cast<std::uint32_t>(n_[1]))};
+    return {i, static_cast<int>(r % static_cast<std::uint32_t>(n_[1])),
+            static_cast<int>(r / static_cast<std::uint32_t>(n_[1]))};
   }
   [[nodiscard]] Box cell_box(std::uint32_t c) const noexcept {
     const auto [i, j, k] = ijk(c);
@@ -139,9 +142,9 @@ static_assert(GasGrid<CartesianGrid2>);
 
 /// A gas state to load into a region: composition is the simulation's mixture.
 struct GasState {
-  double number_density = 0.0;  ///< [m^-3]
-  double temperature = 0.0;     ///< translational temperature [K]
-  Vec3 drift = Vec3::Zero();    ///< bulk velocity [m/s]
+  double number_density = 0.0;            ///< [m^-3]
+  double temperature = 0.0;               ///< translational temperature [K]
+  Vec3 drift = Vec3::Zero();              ///< bulk velocity [m/s]
   double rotational_temperature = -1.0;   ///< [K]; < 0: equal to temperature
   double vibrational_temperature = -1.0;  ///< [K]; < 0: equal to temperature
   /// Per-axis translational temperatures [K] (anisotropic start); any < 0: isotropic.
@@ -156,7 +159,9 @@ struct GasState {
     if ((axis_temperatures.array() >= 0.0).all())
       for (int d = 0; d < 3; ++d) require_positive("axis temperature [K]", axis_temperatures[d]);
   }
-  [[nodiscard]] double t_rot() const noexcept { return rotational_temperature >= 0 ? rotational_temperature : temperature; }
+  [[nodiscard]] double t_rot() const noexcept {
+    return rotational_temperature >= 0 ? rotational_temperature : temperature;
+  }
   [[nodiscard]] double t_vib() const noexcept {
     return vibrational_temperature >= 0 ? vibrational_temperature : temperature;
   }

@@ -40,8 +40,8 @@ namespace regolith::gas {
 /// Views of one molecule's internal state; null pointers when the store holds none.
 struct InternalState {
   int species = 0;
-  double* e_rot = nullptr;          ///< [J]
-  std::uint16_t* vib = nullptr;     ///< quantum level per mode
+  double* e_rot = nullptr;       ///< [J]
+  std::uint16_t* vib = nullptr;  ///< quantum level per mode
 };
 
 /// What a collision asks of an internal-energy model.
@@ -105,7 +105,9 @@ class LarsenBorgnakke {
   explicit LarsenBorgnakke(const Mixture& m, bool vibration = true) : LarsenBorgnakke(m.species(), vibration) {}
 
   [[nodiscard]] int vibrational_modes() const noexcept { return modes_; }
-  [[nodiscard]] int rotational_dof(int species) const noexcept { return species_[static_cast<std::size_t>(species)].zeta_rot; }
+  [[nodiscard]] int rotational_dof(int species) const noexcept {
+    return species_[static_cast<std::size_t>(species)].zeta_rot;
+  }
   /// Vibrational quanta k*Theta [J] of a species' modes.
   [[nodiscard]] std::span<const double> vibrational_quanta(int species) const noexcept {
     return species_[static_cast<std::size_t>(species)].vib_quantum;
@@ -139,7 +141,8 @@ class LarsenBorgnakke {
     double p_rot = 0.0, p_vib = 0.0;
     std::vector<double> vib_quantum;  // k Theta_v per mode [J]
   };
-  static void relax_vibration(Rng& rng, double quantum, double zeta_t_half, double& e_tr, std::uint16_t& level) noexcept {
+  static void relax_vibration(Rng& rng, double quantum, double zeta_t_half, double& e_tr,
+                              std::uint16_t& level) noexcept {
     const double e_c = e_tr + level * quantum;
     const double top = std::floor(e_c / quantum);
     const auto i_max = static_cast<std::uint64_t>(std::min(top, 65535.0));  // levels are stored in 16 bits

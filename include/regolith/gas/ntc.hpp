@@ -68,7 +68,8 @@ inline std::uint32_t collide_cell(const Model& model, const Exchange& exchange, 
   const double nbar = cell.mean_count;
   cell.mean_count += ntc_mean_count_relaxation * (static_cast<double>(n) - nbar);
   if (n < 2) return 0;
-  const double expected = 0.5 * static_cast<double>(n) * nbar * store.weight() * cell.sigma_g_max * time_step / cell_volume;
+  const double expected =
+      0.5 * static_cast<double>(n) * nbar * store.weight() * cell.sigma_g_max * time_step / cell_volume;
   const auto pairs = static_cast<std::uint64_t>(expected + rng.uniform());
   std::uint32_t accepted = 0;
   const auto un = static_cast<std::uint64_t>(n);

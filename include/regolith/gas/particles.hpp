@@ -23,13 +23,17 @@ namespace regolith::gas {
 
 /// Which optional per-molecule arrays a store holds.
 struct StoreLayout {
-  bool rotational = false;   ///< rotational energy [J] per molecule
-  int vibrational_modes = 0; ///< quantum levels per molecule (max over species)
-  bool multi_species = false;///< species index per molecule
+  bool rotational = false;     ///< rotational energy [J] per molecule
+  int vibrational_modes = 0;   ///< quantum levels per molecule (max over species)
+  bool multi_species = false;  ///< species index per molecule
 };
 
 /// Cell key that marks a molecule for removal at the next sort.
 inline constexpr std::uint32_t removed_cell = std::numeric_limits<std::uint32_t>::max();
+
+/// Below this many molecules the loops stay serial: a parallel region costs more than the
+/// work (and far more on a loaded machine, where a descheduled thread stalls the barrier).
+inline constexpr long long parallel_threshold = 16384;
 
 /// Most vibrational modes a molecule may carry (CH4 has 6 with degeneracy counted).
 inline constexpr int max_vibrational_modes = 8;
@@ -65,8 +69,12 @@ class ParticleStore {
   [[nodiscard]] const double* position(Index i) const noexcept { return x_.data() + 3 * i; }
   [[nodiscard]] double* velocity(Index i) noexcept { return v_.data() + 3 * i; }
   [[nodiscard]] const double* velocity(Index i) const noexcept { return v_.data() + 3 * i; }
-  [[nodiscard]] Vec3 position_vec(Index i) const noexcept { return Vec3(position(i)[0], position(i)[1], position(i)[2]); }
-  [[nodiscard]] Vec3 velocity_vec(Index i) const noexcept { return Vec3(velocity(i)[0], velocity(i)[1], velocity(i)[2]); }
+  [[nodiscard]] Vec3 position_vec(Index i) const noexcept {
+    return Vec3(position(i)[0], position(i)[1], position(i)[2]);
+  }
+  [[nodiscard]] Vec3 velocity_vec(Index i) const noexcept {
+    return Vec3(velocity(i)[0], velocity(i)[1], velocity(i)[2]);
+  }
   /// Whole arrays (3 x capacity): use leftCols(size()).
   [[nodiscard]] Array3X& positions() noexcept { return x_; }
   [[nodiscard]] Array3X& velocities() noexcept { return v_; }
@@ -83,9 +91,7 @@ class ParticleStore {
     if (layout_.multi_species) species_[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(s);
   }
   /// Rotational energy [J]; nullptr when the store holds none.
-  [[nodiscard]] double* rotational_energy(Index i) noexcept {
-    return layout_.rotational ? e_rot_.data() + i : nullptr;
-  }
+  [[nodiscard]] double* rotational_energy(Index i) noexcept { return layout_.rotational ? e_rot_.data() + i : nullptr; }
   [[nodiscard]] double rotational_energy_of(Index i) const noexcept {
     return layout_.rotational ? e_rot_[static_cast<std::size_t>(i)] : 0.0;
   }
@@ -246,7 +252,7 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
                              [=](std::uint32_t k) { return k >= ncells ? n_blocks : k >> shift; });
 
   const auto nb = static_cast<long long>(n_blocks);
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (n > parallel_threshold)
   for (long long bl = 0; bl < nb; ++bl) {
     const auto b = static_cast<std::uint32_t>(bl);
     const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);

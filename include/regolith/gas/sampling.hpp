@@ -16,7 +16,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -70,9 +69,9 @@ struct CellFields {
   static constexpr int field_count = 16;
   /// The fields as one list (order of names()).
   [[nodiscard]] std::array<double, field_count> values() const noexcept {
-    return {number_density, mass_density, velocity[0], velocity[1], velocity[2], t_tr, t_axis[0], t_axis[1],
-            t_axis[2],      t_rot,        t_vib,       temperature, pressure,    dynamic_pressure, collision_rate,
-            collision_frequency};
+    return {number_density, mass_density,       velocity[0], velocity[1], velocity[2], t_tr,     t_axis[0],
+            t_axis[1],      t_axis[2],          t_rot,       t_vib,       temperature, pressure, dynamic_pressure,
+            collision_rate, collision_frequency};
   }
   static CellFields from_values(const std::array<double, field_count>& v) noexcept {
     CellFields f;
@@ -91,8 +90,22 @@ struct CellFields {
     return f;
   }
   static constexpr std::array<const char*, field_count> names() noexcept {
-    return {"number_density", "mass_density", "u", "v", "w", "t_tr", "t_x", "t_y", "t_z", "t_rot", "t_vib",
-            "temperature", "pressure", "dynamic_pressure", "collision_rate", "collision_frequency"};
+    return {"number_density",
+            "mass_density",
+            "u",
+            "v",
+            "w",
+            "t_tr",
+            "t_x",
+            "t_y",
+            "t_z",
+            "t_rot",
+            "t_vib",
+            "temperature",
+            "pressure",
+            "dynamic_pressure",
+            "collision_rate",
+            "collision_frequency"};
   }
 };
 
@@ -191,7 +204,8 @@ class FieldModel {
       return e / target - 1.0;
     };
     std::uintmax_t iters = 200;
-    const auto r = boost::math::tools::toms748_solve(residual, std::log(1e-3), std::log(1e7), boost::math::tools::eps_tolerance<double>(40), iters);
+    const auto r = boost::math::tools::toms748_solve(residual, std::log(1e-3), std::log(1e7),
+                                                     boost::math::tools::eps_tolerance<double>(40), iters);
     return std::exp(0.5 * (r.first + r.second));
   }
 
@@ -205,7 +219,10 @@ class FieldModel {
 class Sampler {
  public:
   Sampler(FieldModel model, std::vector<double> volumes, double weight, double time_step, int batch_steps = 50)
-      : model_(std::move(model)), volumes_(std::move(volumes)), weight_(weight), dt_(time_step),
+      : model_(std::move(model)),
+        volumes_(std::move(volumes)),
+        weight_(weight),
+        dt_(time_step),
         batch_steps_(batch_steps) {
     require_in_range("batch_steps", batch_steps, 1, 1e9);
     const auto n = volumes_.size();
@@ -219,7 +236,7 @@ class Sampler {
   /// One step: the store sorted by cell (index) and the collisions of each cell this step.
   void accumulate(const ParticleStore& store, const CellIndex& index, const std::uint32_t* collisions) {
     const auto n = static_cast<long long>(volumes_.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 256) if (store.size() > parallel_threshold)
     for (long long cl = 0; cl < n; ++cl) {
       const auto c = static_cast<std::size_t>(cl);
       CellMoments m = model_.moments(store, index.start[c], index.start[c + 1]);
@@ -254,9 +271,7 @@ class Sampler {
     }
     return CellFields::from_values(e);
   }
-  void reset() {
-    *this = Sampler(model_, volumes_, weight_, dt_, batch_steps_);
-  }
+  void reset() { *this = Sampler(model_, volumes_, weight_, dt_, batch_steps_); }
 
  private:
   void close_batch() {
