@@ -70,7 +70,7 @@ class Dsmc {
     ncells_ = grid_.cell_count();
     ntc_.assign(ncells_, NtcCell{});
     collisions_.assign(ncells_, 0);
-    sort_by_cell(store_, ncells_, index_);
+    sort();
   }
 
   // ---- set-up ----
@@ -120,7 +120,7 @@ class Dsmc {
         store_.insert(m);
       }
     }
-    sort_by_cell(store_, ncells_, index_);
+    sort();
   }
 
   /// Sets (sigma g)_max of every cell for a gas at temperature [K] (load() does this).
@@ -132,7 +132,7 @@ class Dsmc {
   // ---- stepping ----
   void step() {
     move();
-    sort_by_cell(store_, ncells_, index_);
+    sort();
     collide();
     if (sampler_) sampler_->accumulate(store_, index_, collisions_.data());
     ++step_;
@@ -141,6 +141,11 @@ class Dsmc {
     for (long long s = 0; s < steps; ++s) step();
   }
 
+  /// Sorts the molecules by cell (phase 2 of a step; drops molecules the boundaries removed).
+  void sort() { sort_by_cell(store_, ncells_, index_, neighbour_stride()); }
+  /// Changes the time step [s] (e.g. long mixing steps before timed ones).
+  void set_time_step(double time_step) { settings_.time_step = require_positive("time step [s]", time_step); }
+
   /// The move with the boundaries applied to each molecule (phase 1 of a step).
   void move() {
     const double dt = settings_.time_step;
@@ -148,6 +153,10 @@ class Dsmc {
     double* x = store_.positions().data();
     double* v = store_.velocities().data();
     std::uint32_t* cell = store_.cells();
+    // Local copies: the stores through x, v and cell cannot alias them, so the grid and
+    // boundary constants stay in registers.
+    const Grid grid = grid_;
+    const std::tuple<Bounds...> bounds = bounds_;
     long long bad = -1;
 #pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
     for (long long i = 0; i < n; ++i) {
@@ -157,8 +166,8 @@ class Dsmc {
       xi[1] += vi[1] * dt;
       if constexpr (Grid::dimension == 3) xi[2] += vi[2] * dt;
       if (!std::isfinite(xi[0] + xi[1] + xi[2])) bad = std::max(bad, i);
-      const bool keep = std::apply([&](const auto&... b) { return (b.after_move(xi, vi) && ...); }, bounds_);
-      cell[i] = keep ? grid_.cell_of(xi[0], xi[1], xi[2]) : removed_cell;
+      const bool keep = std::apply([&](const auto&... b) { return (b.after_move(xi, vi) && ...); }, bounds);
+      cell[i] = keep ? grid.cell_of(xi[0], xi[1], xi[2]) : removed_cell;
     }
     if (bad >= 0) fail_numerical("non-finite molecule position after the move", step_, bad, x[3 * bad]);
   }
@@ -250,6 +259,12 @@ class Dsmc {
   }
 
  private:
+  std::uint32_t neighbour_stride() const noexcept {
+    if constexpr (requires { grid_.neighbour_stride(); })
+      return grid_.neighbour_stride();
+    else
+      return 1;
+  }
   static double check_weight(double w) {
     return require_positive("weight F_N (real molecules per simulated molecule)", w);
   }

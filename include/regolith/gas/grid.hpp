@@ -72,6 +72,8 @@ class CartesianGrid3 {
     return static_cast<std::uint32_t>(i + n_[0] * (j + n_[1] * k));
   }
   [[nodiscard]] double cell_volume(std::uint32_t) const noexcept { return h_[0] * h_[1] * h_[2]; }
+  /// Largest index distance between face neighbours (guides the sort's blocking).
+  [[nodiscard]] std::uint32_t neighbour_stride() const noexcept { return static_cast<std::uint32_t>(n_[0] * n_[1]); }
   [[nodiscard]] std::array<int, 3> ijk(std::uint32_t c) const noexcept {
     const int i = static_cast<int>(c % static_cast<std::uint32_t>(n_[0]));
     const auto r = c / static_cast<std::uint32_t>(n_[0]);
@@ -124,6 +126,7 @@ class CartesianGrid2 {
     return static_cast<std::uint32_t>(i + n_[0] * j);
   }
   [[nodiscard]] double cell_volume(std::uint32_t) const noexcept { return h_[0] * h_[1] * depth_; }
+  [[nodiscard]] std::uint32_t neighbour_stride() const noexcept { return static_cast<std::uint32_t>(n_[0]); }
   [[nodiscard]] Box cell_box(std::uint32_t c) const noexcept {
     const int i = static_cast<int>(c % static_cast<std::uint32_t>(n_[0]));
     const int j = static_cast<int>(c / static_cast<std::uint32_t>(n_[0]));

@@ -18,6 +18,7 @@
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/parallel.hpp"
 
 namespace regolith::gas {
 
@@ -87,6 +88,8 @@ class ParticleStore {
   [[nodiscard]] int species(Index i) const noexcept {
     return layout_.multi_species ? species_[static_cast<std::size_t>(i)] : 0;
   }
+  /// Species indices (nullptr for a single-species store).
+  [[nodiscard]] std::uint8_t* species_data() noexcept { return layout_.multi_species ? species_.data() : nullptr; }
   void set_species(Index i, int s) noexcept {
     if (layout_.multi_species) species_[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(s);
   }
@@ -190,9 +193,17 @@ class ParticleStore {
 };
 
 /// Offsets of each cell's members after sort_by_cell: cell c holds [start[c], start[c+1]).
+/// Per-thread scratch of the block sort: one block's molecules (a few thousand).
+struct SortScratch {
+  std::vector<double> x, v, e_rot;
+  std::vector<std::uint32_t> cell, next;
+  std::vector<std::uint16_t> vib;
+  std::vector<std::uint8_t> species;
+};
+
 struct CellIndex {
   std::vector<std::uint32_t> start;  ///< ncells + 1 offsets
-  std::vector<std::uint32_t> next;   ///< scratch of the sort (one per cell)
+  std::vector<SortScratch> scratch;  ///< one per thread
   [[nodiscard]] std::uint32_t begin(std::uint32_t c) const noexcept { return start[c]; }
   [[nodiscard]] std::uint32_t end(std::uint32_t c) const noexcept { return start[c + 1]; }
   [[nodiscard]] std::uint32_t count(std::uint32_t c) const noexcept { return start[c + 1] - start[c]; }
@@ -226,23 +237,72 @@ void american_flag_pass(ParticleStore& s, const std::uint32_t* bucket_start, std
 }
 }  // namespace detail
 
-/// Counting sort of the store by cell key, in place, with no per-molecule scratch.
-/// Molecules whose cell is removed_cell (or >= ncells) are dropped. The result depends only
-/// on the input order, never on the thread count: the first level partitions into a fixed
-/// set of cell blocks (serial), the second sorts each block (blocks in parallel).
-inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& index) {
+namespace detail {
+// Stable counting sort of molecules [first, first + m), all with cells in [c0, c0 + ncb),
+// through a scratch copy: writes are independent (no dependent-miss chains), and a block
+// fits in the L2 cache.
+inline void sort_block(ParticleStore& s, std::uint32_t first, std::uint32_t m, std::uint32_t c0, std::uint32_t ncb,
+                       const std::uint32_t* cell_start, SortScratch& w) {
+  if (m == 0) return;
+  const std::size_t mm = m;
+  w.x.resize(3 * mm);
+  w.v.resize(3 * mm);
+  w.cell.resize(mm);
+  w.next.resize(ncb);
+  for (std::uint32_t c = 0; c < ncb; ++c) w.next[c] = cell_start[c] - first;
+  const std::uint32_t* key = s.cells() + first;
+  double* x = s.position(first);
+  double* v = s.velocity(first);
+  const bool rot = s.has_rotation(), multi = s.multi_species();
+  const int modes = s.vibrational_modes();
+  if (rot) w.e_rot.resize(mm);
+  if (multi) w.species.resize(mm);
+  if (modes > 0) w.vib.resize(mm * static_cast<std::size_t>(modes));
+  double* er = rot ? s.rotational_energy(first) : nullptr;
+  std::uint8_t* sp = multi ? s.species_data() + first : nullptr;
+  std::uint16_t* vb = modes > 0 ? s.vibrational_levels(first) : nullptr;
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const std::uint32_t d = w.next[key[i] - c0]++;
+    std::memcpy(&w.x[3 * d], x + 3 * i, 3 * sizeof(double));
+    std::memcpy(&w.v[3 * d], v + 3 * i, 3 * sizeof(double));
+    w.cell[d] = key[i];
+    if (rot) w.e_rot[d] = er[i];
+    if (multi) w.species[d] = sp[i];
+    for (int k = 0; k < modes; ++k) w.vib[d * modes + k] = vb[i * modes + k];
+  }
+  std::memcpy(x, w.x.data(), 3 * mm * sizeof(double));
+  std::memcpy(v, w.v.data(), 3 * mm * sizeof(double));
+  std::memcpy(s.cells() + first, w.cell.data(), mm * sizeof(std::uint32_t));
+  if (rot) std::memcpy(er, w.e_rot.data(), mm * sizeof(double));
+  if (multi) std::memcpy(sp, w.species.data(), mm);
+  if (modes > 0) std::memcpy(vb, w.vib.data(), mm * static_cast<std::size_t>(modes) * sizeof(std::uint16_t));
+}
+}  // namespace detail
+
+/// Counting sort of the store by cell key, in place apart from one block of scratch per
+/// thread. Molecules whose cell is removed_cell (or >= ncells) are dropped. Two levels: an
+/// in-place American-flag pass moves molecules into blocks of 2^b cells (>= 4000 molecules
+/// and >= 4 neighbour strides: after a DSMC move only the few molecules that cross block
+/// edges are misplaced; the pass follows cycles, one dependent cache miss each), then each block is
+/// counting-sorted through its scratch, blocks in parallel. Blocks depend only on the
+/// cell count and the mean population, so the result never depends on the thread count.
+/// neighbour_stride: the largest index distance between neighbouring cells of the grid
+/// (nx * ny for a 3D grid numbered x fastest); blocks span at least four such strides so
+/// that a move rarely carries a molecule out of its block.
+inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& index, std::uint32_t neighbour_stride = 1) {
   require(ncells > 0, "sort_by_cell needs at least one cell");
   const auto n = static_cast<std::uint32_t>(s.size());
   const std::uint32_t* key = s.cells();
   auto& start = index.start;
   start.assign(ncells + 2, 0);
-  index.next.resize(ncells + 1);
   // Histogram (bucket ncells collects removed molecules).
   for (std::uint32_t i = 0; i < n; ++i) ++start[std::min(key[i], ncells) + 1];
   for (std::uint32_t c = 0; c <= ncells; ++c) start[c + 1] += start[c];
 
-  // Blocks of 2^shift cells, at most ~256 of them (a fixed function of ncells).
-  const unsigned shift = ncells > 256 ? static_cast<unsigned>(std::bit_width((ncells - 1) / 256)) : 0u;
+  const std::uint32_t per_cell = std::max<std::uint32_t>(1, n / ncells);
+  const std::uint32_t cells_per_block = std::min(
+      std::bit_ceil(ncells), std::max(std::bit_ceil(4 * neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
+  const auto shift = static_cast<unsigned>(std::countr_zero(cells_per_block));
   const std::uint32_t n_blocks = ((ncells - 1) >> shift) + 1;
   std::vector<std::uint32_t> block_start(n_blocks + 2), block_next(n_blocks + 1);
   for (std::uint32_t b = 0; b < n_blocks; ++b) block_start[b] = start[b << shift];
@@ -251,13 +311,14 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   detail::american_flag_pass(s, block_start.data(), block_next.data(), n_blocks + 1,
                              [=](std::uint32_t k) { return k >= ncells ? n_blocks : k >> shift; });
 
+  index.scratch.resize(static_cast<std::size_t>(max_threads()));
   const auto nb = static_cast<long long>(n_blocks);
-#pragma omp parallel for schedule(dynamic, 1) if (n > parallel_threshold)
+#pragma omp parallel for schedule(dynamic, 4) if (n > parallel_threshold)
   for (long long bl = 0; bl < nb; ++bl) {
     const auto b = static_cast<std::uint32_t>(bl);
     const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);
-    detail::american_flag_pass(s, start.data() + c0, index.next.data() + c0, c1 - c0,
-                               [=](std::uint32_t k) { return k - c0; });
+    detail::sort_block(s, start[c0], start[c1] - start[c0], c0, c1 - c0, start.data() + c0,
+                       index.scratch[static_cast<std::size_t>(thread_index())]);
   }
   s.resize(start[ncells]);  // drop removed molecules
   start.resize(ncells + 1);
