@@ -21,13 +21,14 @@ Species sparta_argon() {
   ar.vss_alpha = 1.4;
   return ar;
 }
-void argon_box(benchmark::State& state, bool collide) {
+template <class Model>
+void argon_box(benchmark::State& state) {
   const std::array<int, 3> cells{static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                                  static_cast<int>(state.range(2))};
   const double h = 1e-5;
   CartesianGrid3 grid(Vec3::Zero(), Vec3(cells[0] * h, cells[1] * h, cells[2] * h), cells);
   const Mixture mix(sparta_argon());
-  Dsmc sim(grid, mix, Vss(mix), NoInternal{}, DsmcSettings{7e-8, 7.07043e6, 12345},
+  Dsmc sim(grid, mix, Model(mix), NoInternal{}, DsmcSettings{7e-8, 7.07043e6, 12345},
            BoxBoundary::all(grid, Face::specular));
   sim.load(GasState{.number_density = 7.07043e22, .temperature = 273.15});
   // SPARTA's 30 unsorting steps: long moves that scatter the molecules over the box.
@@ -38,21 +39,16 @@ void argon_box(benchmark::State& state, bool collide) {
   sim.set_time_step(7e-9);
   std::uint64_t collisions = 0;
   for (auto _ : state) {
-    if (collide) {
-      sim.step();
-      collisions += sim.last_collisions();
-    } else {
-      sim.move();
-      sim.sort();
-    }
+    sim.step();  // the collisionless box (NoCollisions) only moves: it has nothing to sort for
+    collisions += sim.last_collisions();
   }
   state.SetItemsProcessed(state.iterations() * sim.store().size());
   state.counters["molecules"] = static_cast<double>(sim.store().size());
   state.counters["collisions_per_step"] = static_cast<double>(collisions) / static_cast<double>(state.iterations());
   state.counters["bytes_per_molecule"] = sim.bytes_per_molecule();
 }
-void BM_gas_step_collide_argon(benchmark::State& state) { argon_box(state, true); }
-void BM_gas_step_free_argon(benchmark::State& state) { argon_box(state, false); }
+void BM_gas_step_collide_argon(benchmark::State& state) { argon_box<Vss>(state); }
+void BM_gas_step_free_argon(benchmark::State& state) { argon_box<NoCollisions>(state); }
 
 void BM_gas_step_nitrogen_lb(benchmark::State& state) {
   const int c = static_cast<int>(state.range(0));

@@ -14,6 +14,7 @@
 #include <concepts>
 #include <numbers>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include <boost/math/special_functions/gamma.hpp>
@@ -145,6 +146,21 @@ class Vss : public PairTable {
   }
 };
 
+/// No collisions: a free-molecular (collisionless) gas. The stepper then neither collides
+/// nor sorts (it sorts only when sampling needs the cell ranges).
+class NoCollisions : public PairTable {
+ public:
+  explicit NoCollisions(std::span<const Species> species) : PairTable(species, detail::CrossSection::hard_sphere) {}
+  explicit NoCollisions(const Mixture& m) : NoCollisions(m.species()) {}
+  [[nodiscard]] static constexpr double sigma_g(int, int, double) noexcept { return 0.0; }
+  [[nodiscard]] static Vec3 scatter(Rng&, int, int, const Vec3& g_unit) noexcept { return g_unit; }
+};
+
+/// Whether a collision model collides at all (false only for NoCollisions).
+template <class M>
+inline constexpr bool collides_v = !std::is_same_v<M, NoCollisions>;
+
+static_assert(CollisionModel<NoCollisions>);
 static_assert(CollisionModel<HardSphere>);
 static_assert(CollisionModel<Vhs>);
 static_assert(CollisionModel<Vss>);

@@ -132,8 +132,12 @@ class Dsmc {
   // ---- stepping ----
   void step() {
     move();
-    sort();
-    collide();
+    if constexpr (collides_v<Model>) {
+      sort();
+      collide();
+    } else if (sampler_) {
+      sort();  // a collisionless gas needs the cell ranges only to sample
+    }
     if (sampler_) sampler_->accumulate(store_, index_, collisions_.data());
     ++step_;
   }
@@ -173,6 +177,7 @@ class Dsmc {
   }
   /// NTC collisions in every cell (phase 3 of a step); needs a sorted store.
   void collide() {
+    if constexpr (!collides_v<Model>) return;
     const auto nc = static_cast<long long>(ncells_);
     std::uint64_t total = 0;
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : total) if (store_.size() > parallel_threshold)
