@@ -54,7 +54,9 @@ void BM_gas_streaming_bound(benchmark::State& state) {
     double* px = x.data();
     const double* pv = v.data();
     const long long m = 3 * n;
+#ifdef _OPENMP
 #pragma omp parallel for schedule(static)
+#endif
     for (long long i = 0; i < m; ++i) px[i] += pv[i] * dt;
     benchmark::DoNotOptimize(px);
     benchmark::ClobberMemory();

@@ -162,7 +162,9 @@ class Dsmc {
     const Grid grid = grid_;
     const std::tuple<Bounds...> bounds = bounds_;
     long long bad = -1;
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
+#endif
     for (long long i = 0; i < n; ++i) {
       double* xi = x + 3 * i;
       double* vi = v + 3 * i;
@@ -180,7 +182,9 @@ class Dsmc {
     if constexpr (!collides_v<Model>) return;
     const auto nc = static_cast<long long>(ncells_);
     std::uint64_t total = 0;
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : total) if (store_.size() > parallel_threshold)
+#endif
     for (long long cl = 0; cl < nc; ++cl) {
       const auto c = static_cast<std::uint32_t>(cl);
       Rng rng(settings_.seed, step_, c);

@@ -314,7 +314,9 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
 
   index.scratch.resize(static_cast<std::size_t>(max_threads()));
   const auto nb = static_cast<long long>(n_blocks);
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 4) if (n > parallel_threshold)
+#endif
   for (long long bl = 0; bl < nb; ++bl) {
     const auto b = static_cast<std::uint32_t>(bl);
     const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);

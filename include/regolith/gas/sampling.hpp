@@ -236,7 +236,9 @@ class Sampler {
   /// One step: the store sorted by cell (index) and the collisions of each cell this step.
   void accumulate(const ParticleStore& store, const CellIndex& index, const std::uint32_t* collisions) {
     const auto n = static_cast<long long>(volumes_.size());
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 256) if (store.size() > parallel_threshold)
+#endif
     for (long long cl = 0; cl < n; ++cl) {
       const auto c = static_cast<std::size_t>(cl);
       CellMoments m = model_.moments(store, index.start[c], index.start[c + 1]);
