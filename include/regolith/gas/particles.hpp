@@ -282,13 +282,13 @@ inline void sort_block(ParticleStore& s, std::uint32_t first, std::uint32_t m, s
 /// Counting sort of the store by cell key, in place apart from one block of scratch per
 /// thread. Molecules whose cell is removed_cell (or >= ncells) are dropped. Two levels: an
 /// in-place American-flag pass moves molecules into blocks of 2^b cells (>= 4000 molecules
-/// and >= 4 neighbour strides: after a DSMC move only the few molecules that cross block
+/// and >= one neighbour stride: after a DSMC move only the few molecules that cross block
 /// edges are misplaced; the pass follows cycles, one dependent cache miss each), then each block is
 /// counting-sorted through its scratch, blocks in parallel. Blocks depend only on the
 /// cell count and the mean population, so the result never depends on the thread count.
 /// neighbour_stride: the largest index distance between neighbouring cells of the grid
-/// (nx * ny for a 3D grid numbered x fastest); blocks span at least four such strides so
-/// that a move rarely carries a molecule out of its block.
+/// (nx * ny for a 3D grid numbered x fastest); blocks span at least one such stride so
+/// that a molecule crosses a block edge only by a move across one of its faces.
 inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& index, std::uint32_t neighbour_stride = 1) {
   require(ncells > 0, "sort_by_cell needs at least one cell");
   const auto n = static_cast<std::uint32_t>(s.size());
@@ -302,7 +302,7 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   const std::uint32_t per_cell = std::max<std::uint32_t>(1, n / ncells);
   const std::uint32_t cells_per_block = std::min(
       std::bit_ceil(ncells),
-      std::max(std::bit_ceil(4 * neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
+      std::max(std::bit_ceil(neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
   const auto shift = static_cast<unsigned>(std::countr_zero(cells_per_block));
   const std::uint32_t n_blocks = ((ncells - 1) >> shift) + 1;
   std::vector<std::uint32_t> block_start(n_blocks + 2), block_next(n_blocks + 1);
