@@ -67,6 +67,40 @@ TEST_CASE("VHS equilibrium collision rate per volume matches Bird's closed form 
   }
 }
 
+TEST_CASE("Collision rate of an N2-He mixture matches Bird's mixture closed form with the combination rules") {
+  ScopedThreads serial(1);  // physics, not threading (see test_threads.cpp)
+  // Very unlike masses and diameters exercise the reduced mass and d_pq, omega_pq.
+  const Mixture mix{{species("N2"), 0.5}, {species("He"), 0.5}};
+  const double n = 1e21, t = 500.0, h = 1e-3;
+  CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(15 * h), {15, 15, 15});
+  const double weight = n * h * h * h / 30.0;
+  Dsmc sim(grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{2e-7, weight, 17}, BoxBoundary::all(grid, Face::periodic));
+  sim.load(GasState{.number_density = n, .temperature = t});
+  const CellFields f = sim.domain_fields();
+  double n_sp[2] = {0, 0};
+  for (Index i = 0; i < sim.store().size(); ++i) n_sp[sim.store().species(i)] += 1;
+  const double volume = grid.bounds().volume();
+  for (double& x : n_sp) x *= weight / volume;
+  // Bird (4.76)-(4.79) written out: nu_pq = 2 sqrt(pi) d_pq^2 n_q (T/T_ref)^(1-w_pq) sqrt(2 k T_ref / m_r);
+  // collisions per volume: n_p nu_pp / 2 for like pairs, n_p nu_pq for unlike ones.
+  auto nu = [&](const Species& a, const Species& b, double nq) {
+    const double d = 0.5 * (a.diameter + b.diameter), w = 0.5 * (a.omega + b.omega);
+    const double mr = a.mass * b.mass / (a.mass + b.mass);
+    return 2.0 * std::sqrt(std::numbers::pi) * d * d * nq * std::pow(f.t_tr / 273.0, 1.0 - w) *
+           std::sqrt(2.0 * constants::boltzmann * 273.0 / mr);
+  };
+  const double expected = 0.5 * n_sp[0] * nu(mix[0], mix[0], n_sp[0]) + 0.5 * n_sp[1] * nu(mix[1], mix[1], n_sp[1]) +
+                          n_sp[0] * nu(mix[0], mix[1], n_sp[1]);
+  const int steps = 80;  // ~3.6e5 collisions: sigma 0.17%, the 1% tolerance is ~6 sigma
+  sim.run(steps);
+  const double count = static_cast<double>(sim.total_collisions());
+  const double measured = count * weight / (volume * steps * sim.settings().time_step);
+  CAPTURE(count);
+  CAPTURE(measured / expected);
+  CHECK(1.0 / std::sqrt(count) < 0.002);  // sigma of the count
+  CHECK(relative_error(measured, expected) < 0.01);
+}
+
 TEST_CASE("NTC with N*Nbar is unbiased in a single cell of a fixed population (N(N-1) would be 5% low)") {
   // One periodic cell, 20 molecules: the population never fluctuates, the bias of N(N-1)
   // would be 1/N = 5%. 50000 steps of ~3 collisions -> ~1.5e5 collisions, sigma 0.26%;

@@ -110,6 +110,9 @@ TEST_CASE("Bad input throws invalid_argument with a message naming the parameter
         std::string::npos);
   CHECK(message([&] { sim.load(GasState{.number_density = -1e20, .temperature = 300.0}); }).find("number density") !=
         std::string::npos);
+  CHECK(message([&] {
+          sim.load(GasState{.number_density = 1e20, .temperature = 300.0, .rotational_temperature = -1.0});
+        }).find("rotational temperature") != std::string::npos);
   Species bad = ar;
   bad.mass = -1;
   CHECK(message([&] { Mixture m(bad); }).find("mass") != std::string::npos);

@@ -8,6 +8,7 @@
 #include <concepts>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
@@ -145,32 +146,25 @@ static_assert(GasGrid<CartesianGrid2>);
 
 /// A gas state to load into a region: composition is the simulation's mixture.
 struct GasState {
-  double number_density = 0.0;            ///< [m^-3]
-  double temperature = 0.0;               ///< translational temperature [K]
-  Vec3 drift = Vec3::Zero();              ///< bulk velocity [m/s]
-  double rotational_temperature = -1.0;   ///< [K]; < 0: equal to temperature
-  double vibrational_temperature = -1.0;  ///< [K]; < 0: equal to temperature
-  /// Per-axis translational temperatures [K] (anisotropic start); any < 0: isotropic.
-  Vec3 axis_temperatures = Vec3::Constant(-1.0);
+  double number_density = 0.0;                                   ///< [m^-3]
+  double temperature = 0.0;                                      ///< translational temperature [K]
+  Vec3 drift = Vec3::Zero();                                     ///< bulk velocity [m/s]
+  std::optional<double> rotational_temperature = std::nullopt;   ///< [K]; default: temperature
+  std::optional<double> vibrational_temperature = std::nullopt;  ///< [K]; default: temperature
+  std::optional<Vec3> axis_temperatures = std::nullopt;          ///< per-axis translational [K] (anisotropic start)
 
   void validate() const {
     require_positive("number density [m^-3]", number_density);
     require_positive("temperature [K]", temperature);
     for (int d = 0; d < 3; ++d) require_finite("drift velocity [m/s]", drift[d]);
-    if (rotational_temperature >= 0.0) require_non_negative("rotational temperature [K]", rotational_temperature);
-    if (vibrational_temperature >= 0.0) require_non_negative("vibrational temperature [K]", vibrational_temperature);
-    if ((axis_temperatures.array() >= 0.0).all())
-      for (int d = 0; d < 3; ++d) require_positive("axis temperature [K]", axis_temperatures[d]);
+    if (rotational_temperature) require_non_negative("rotational temperature [K]", *rotational_temperature);
+    if (vibrational_temperature) require_non_negative("vibrational temperature [K]", *vibrational_temperature);
+    if (axis_temperatures)
+      for (int d = 0; d < 3; ++d) require_positive("axis temperature [K]", (*axis_temperatures)[d]);
   }
-  [[nodiscard]] double t_rot() const noexcept {
-    return rotational_temperature >= 0 ? rotational_temperature : temperature;
-  }
-  [[nodiscard]] double t_vib() const noexcept {
-    return vibrational_temperature >= 0 ? vibrational_temperature : temperature;
-  }
-  [[nodiscard]] Vec3 t_axes() const noexcept {
-    return (axis_temperatures.array() >= 0.0).all() ? axis_temperatures : Vec3::Constant(temperature);
-  }
+  [[nodiscard]] double t_rot() const noexcept { return rotational_temperature.value_or(temperature); }
+  [[nodiscard]] double t_vib() const noexcept { return vibrational_temperature.value_or(temperature); }
+  [[nodiscard]] Vec3 t_axes() const noexcept { return axis_temperatures.value_or(Vec3::Constant(temperature)); }
 };
 
 }  // namespace regolith::gas

@@ -300,9 +300,9 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   for (std::uint32_t c = 0; c <= ncells; ++c) start[c + 1] += start[c];
 
   const std::uint32_t per_cell = std::max<std::uint32_t>(1, n / ncells);
-  const std::uint32_t cells_per_block = std::min(
-      std::bit_ceil(ncells),
-      std::max(std::bit_ceil(neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
+  const std::uint32_t cells_per_block =
+      std::min(std::bit_ceil(ncells),
+               std::max(std::bit_ceil(neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
   const auto shift = static_cast<unsigned>(std::countr_zero(cells_per_block));
   const std::uint32_t n_blocks = ((ncells - 1) >> shift) + 1;
   std::vector<std::uint32_t> block_start(n_blocks + 2), block_next(n_blocks + 1);
