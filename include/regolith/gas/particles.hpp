@@ -242,15 +242,23 @@ namespace detail {
 // through a scratch copy: writes are independent (no dependent-miss chains), and a block
 // fits in the L2 cache.
 inline void sort_block(ParticleStore& s, std::uint32_t first, std::uint32_t m, std::uint32_t c0, std::uint32_t ncb,
-                       const std::uint32_t* cell_start, SortScratch& w) {
+                       std::uint32_t* cell_start, SortScratch& w) {
+  const std::uint32_t* key = s.cells() + first;
+  // The block's own histogram: its keys are in cache, and blocks write disjoint offsets.
+  w.next.assign(ncb, 0);
+  for (std::uint32_t i = 0; i < m; ++i) ++w.next[key[i] - c0];
+  std::uint32_t offset = 0;
+  for (std::uint32_t c = 0; c < ncb; ++c) {
+    const std::uint32_t count = w.next[c];
+    cell_start[c] = first + offset;
+    w.next[c] = offset;
+    offset += count;
+  }
   if (m == 0) return;
   const std::size_t mm = m;
   w.x.resize(3 * mm);
   w.v.resize(3 * mm);
   w.cell.resize(mm);
-  w.next.resize(ncb);
-  for (std::uint32_t c = 0; c < ncb; ++c) w.next[c] = cell_start[c] - first;
-  const std::uint32_t* key = s.cells() + first;
   double* x = s.position(first);
   double* v = s.velocity(first);
   const bool rot = s.has_rotation(), multi = s.multi_species();
@@ -294,10 +302,7 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   const auto n = static_cast<std::uint32_t>(s.size());
   const std::uint32_t* key = s.cells();
   auto& start = index.start;
-  start.assign(ncells + 2, 0);
-  // Histogram (bucket ncells collects removed molecules).
-  for (std::uint32_t i = 0; i < n; ++i) ++start[std::min(key[i], ncells) + 1];
-  for (std::uint32_t c = 0; c <= ncells; ++c) start[c + 1] += start[c];
+  start.resize(ncells + 1);
 
   const std::uint32_t per_cell = std::max<std::uint32_t>(1, n / ncells);
   const std::uint32_t cells_per_block =
@@ -305,12 +310,27 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
                std::max(std::bit_ceil(neighbour_stride), std::bit_floor(std::max<std::uint32_t>(1, 4096 / per_cell))));
   const auto shift = static_cast<unsigned>(std::countr_zero(cells_per_block));
   const std::uint32_t n_blocks = ((ncells - 1) >> shift) + 1;
-  std::vector<std::uint32_t> block_start(n_blocks + 2), block_next(n_blocks + 1);
-  for (std::uint32_t b = 0; b < n_blocks; ++b) block_start[b] = start[b << shift];
-  block_start[n_blocks] = start[ncells];
-  block_start[n_blocks + 1] = n;
-  detail::american_flag_pass(s, block_start.data(), block_next.data(), n_blocks + 1,
-                             [=](std::uint32_t k) { return k >= ncells ? n_blocks : k >> shift; });
+  auto block_of = [=](std::uint32_t k) { return k >= ncells ? n_blocks : k >> shift; };
+  // Histogram of blocks (bucket n_blocks collects removed molecules): integer sums of
+  // per-thread counts, so the same for any thread count.
+  std::vector<std::uint32_t> block_start(n_blocks + 2, 0), block_next(n_blocks + 1);
+#ifdef _OPENMP
+#pragma omp parallel if (n > parallel_threshold)
+#endif
+  {
+    std::vector<std::uint32_t> local(n_blocks + 1, 0);
+    const auto nn = static_cast<long long>(n);
+#ifdef _OPENMP
+#pragma omp for schedule(static) nowait
+#endif
+    for (long long i = 0; i < nn; ++i) ++local[block_of(key[i])];
+#ifdef _OPENMP
+#pragma omp critical(regolith_gas_sort_histogram)
+#endif
+    for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += local[b];
+  }
+  for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += block_start[b];
+  detail::american_flag_pass(s, block_start.data(), block_next.data(), n_blocks + 1, block_of);
 
   index.scratch.resize(static_cast<std::size_t>(max_threads()));
   const auto nb = static_cast<long long>(n_blocks);
@@ -320,11 +340,11 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   for (long long bl = 0; bl < nb; ++bl) {
     const auto b = static_cast<std::uint32_t>(bl);
     const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);
-    detail::sort_block(s, start[c0], start[c1] - start[c0], c0, c1 - c0, start.data() + c0,
+    detail::sort_block(s, block_start[b], block_start[b + 1] - block_start[b], c0, c1 - c0, start.data() + c0,
                        index.scratch[static_cast<std::size_t>(thread_index())]);
   }
-  s.resize(start[ncells]);  // drop removed molecules
-  start.resize(ncells + 1);
+  start[ncells] = block_start[n_blocks];
+  s.resize(block_start[n_blocks]);  // drop removed molecules
 }
 
 }  // namespace regolith::gas
