@@ -4,7 +4,7 @@
 // the code) and its height taken from eq. 4.77 (tested against Odeint in test_ballistics).
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -67,10 +67,10 @@ TEST_CASE("the field of view 4.5 bounds the tracks that cross the footprint") {
     CHECK(ej::footprint_chord(a, D, 0.999999 * bmax));
     CHECK_FALSE(ej::footprint_chord(a, D, 1.000001 * bmax));
     // Flat limit asin(a/D).
-    if (D < 1e4) CHECK(bmax == rel_approx(std::asin(3.0 / D), 1e-6));
+    if (D < 1e4) CHECK(bmax == regolith::test::rel(std::asin(3.0 / D), 1e-6));
     const auto c = *ej::footprint_chord(a, D, 0.0);
-    CHECK(c.entry == rel_approx(D - 3.0, 1e-9));
-    CHECK(c.exit == rel_approx(D + 3.0, 1e-9));
+    CHECK(c.entry == regolith::test::rel(D - 3.0, 1e-9));
+    CHECK(c.exit == regolith::test::rel(D + 3.0, 1e-9));
   }
   CHECK_THROWS_AS((void)ej::azimuthal_half_fov(a, 2.0), regolith::invalid_argument);
 }
@@ -109,7 +109,7 @@ TEST_CASE("hit faces, points and speeds agree with marching the trajectory throu
     if (hit && m.face) {
       CHECK(hit->face == *m.face);
       CHECK(std::abs(hit->distance - m.distance) < 2 * m.step);
-      CHECK(hit->speed == rel_approx(*ej::speed_at_height(v, hit->height), 1e-12));
+      CHECK(hit->speed == regolith::test::rel(*ej::speed_at_height(v, hit->height), 1e-12));
       ++hits;
       ++per_face[static_cast<int>(hit->face)];
     } else {

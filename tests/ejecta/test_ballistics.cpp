@@ -8,7 +8,7 @@
 // by a TOMS 748 root-find on the dense output.
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <array>
 #include <boost/math/tools/roots.hpp>
@@ -360,7 +360,7 @@ TEST_CASE("escape and bad inputs are reported, not returned as NaN") {
   CHECK_THROWS_AS((void)ej::surface_range(100.0, 2.0), regolith::invalid_argument);
   CHECK_THROWS_AS((void)ej::surface_speed_for_range(0.0, 0.5), regolith::invalid_argument);
   CHECK_THROWS_AS((void)ej::speed_for_point(100.0, 0.5, -1.0), regolith::invalid_argument);
-  CHECK(ej::escape_speed() == rel_approx(2375.94, 2e-6));  // printed 2.376 km/s
+  CHECK(ej::escape_speed() == regolith::test::rel(2375.94, 2e-6));  // printed 2.376 km/s
 }
 
 TEST_CASE("orbit elements 4.26-4.34 put the launch point on the conic with the launch zenith") {
@@ -373,13 +373,13 @@ TEST_CASE("orbit elements 4.26-4.34 put the launch point on the conic with the l
     // 4.38-4.39: the launch true anomaly.
     const double beta_p = std::atan2(2 * nu * std::sin(g) * std::cos(g), 2 * nu * std::sin(g) * std::sin(g) - 1);
     const double p = a * (1 - e * e);
-    CHECK(ej::orbit_radius(p, e, beta_p) == rel_approx(ej::moon.radius, 1e-10));
-    CHECK(ej::orbit_zenith(e, beta_p) == rel_approx(g, 1e-9));
-    CHECK(a * (1 + e) == rel_approx(ej::max_radius(v, g), 1e-10));
+    CHECK(ej::orbit_radius(p, e, beta_p) == regolith::test::rel(ej::moon.radius, 1e-10));
+    CHECK(ej::orbit_zenith(e, beta_p) == regolith::test::rel(g, 1e-9));
+    CHECK(a * (1 + e) == regolith::test::rel(ej::max_radius(v, g), 1e-10));
     // Vis-viva at the apoapsis: v_a r_a = v r_m sin(gamma) (angular momentum).
     const double ra = a * (1 + e);
     const double va = std::sqrt(ej::moon.gm * (2 / ra - 1 / a));
-    CHECK(va * ra == rel_approx(v * ej::moon.radius * std::sin(g), 1e-8));
+    CHECK(va * ra == regolith::test::rel(v * ej::moon.radius * std::sin(g), 1e-8));
   }
   CHECK(std::isinf(ej::semi_major_axis_surface(ve)));
   CHECK(ej::semi_major_axis_surface(1.5 * ve) < 0.0);

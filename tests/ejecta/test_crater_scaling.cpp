@@ -2,7 +2,7 @@
 // published forms and limits.
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -24,7 +24,7 @@ TEST_CASE("total ejected mass is k rho (n2 R)^3 (Housen & Holsapple 2011, eq. fo
     const ej::Crater c(ej::materials::regolith, typical(m));
     const double a = c.impactor_radius();
     const double expect = c.material().k * 1600.0 * (std::pow(c.x_max(), 3) - std::pow(c.material().n1 * a, 3));
-    CHECK(c.total_mass() == rel_approx(expect, 1e-12));
+    CHECK(c.total_mass() == regolith::test::rel(expect, 1e-12));
   }
 }
 
@@ -34,12 +34,12 @@ TEST_CASE("gravity-regime radius is the pi-scaling law pi_R = H1 (rho/delta)^...
   const double a = ej::impactor_radius(c.impactor_mass, c.impactor_density);
   const double pi2 = 9.81 * a / (5e3 * 5e3);
   const double pr = 0.59 * std::pow(pi2, -0.41 / 2.41);
-  CHECK(ej::crater_radius_gravity(ej::materials::sand, c) * std::cbrt(1600.0 / 1e-3) == rel_approx(pr, 1e-13));
+  CHECK(ej::crater_radius_gravity(ej::materials::sand, c) * std::cbrt(1600.0 / 1e-3) == regolith::test::rel(pr, 1e-13));
   // A 1 g sand-density sphere at 5 km/s under Earth gravity (worked by hand): a = 5.302 mm,
   // pi_2 = 2.0805e-9, pi_R = 0.59 pi_2^(-0.1701) = 17.69, R = pi_R (m/rho)^(1/3) = 15.12 cm.
-  CHECK(a == rel_approx(5.302e-3, 1e-3));
-  CHECK(pi2 == rel_approx(2.0805e-9, 1e-3));
-  CHECK(ej::crater_radius_gravity(ej::materials::sand, c) == rel_approx(0.1512, 2e-3));
+  CHECK(a == regolith::test::rel(5.302e-3, 1e-3));
+  CHECK(pi2 == regolith::test::rel(2.0805e-9, 1e-3));
+  CHECK(ej::crater_radius_gravity(ej::materials::sand, c) == regolith::test::rel(0.1512, 2e-3));
 }
 
 TEST_CASE("the crater radius is continuous at the strength-gravity transition; the ejected mass jumps by n2,G^3") {
@@ -52,9 +52,9 @@ TEST_CASE("the crater radius is continuous at the strength-gravity transition; t
     if (prev_r > 0 && c.regime() != prev) {
       crossed = true;
       // One step of 0.1% in log mass moves R by ~0.1%/3: the jump at the switch must be that small.
-      CHECK(c.radius() / prev_r == rel_approx(std::pow(10.0, 0.001 / 3), 2e-3));
+      CHECK(c.radius() / prev_r == regolith::test::rel(std::pow(10.0, 0.001 / 3), 2e-3));
       const double n2g = ej::materials::regolith.n2_gravity;
-      CHECK(c.total_mass() / prev_m == rel_approx(std::pow(n2g, 3), 0.02));
+      CHECK(c.total_mass() / prev_m == regolith::test::rel(std::pow(n2g, 3), 0.02));
       MESSAGE("transition at m = " << std::pow(10.0, lm) << " kg, R = " << c.radius() << " m");
     }
     prev_r = c.radius();
@@ -75,14 +75,14 @@ TEST_CASE("ejecta speeds follow the power-law core between n1 a and n2 R and van
   const double core = c.mass_faster_than_power_law(v / corr);
   const double exact = c.mass_inside(x) + c.conditions().impactor_mass * 3 * c.material().k / (4 * std::numbers::pi) *
                                               1.6 * std::pow(c.material().n1, 3);
-  CHECK(exact == rel_approx(core, 1e-12));
+  CHECK(exact == regolith::test::rel(core, 1e-12));
   CHECK(c.speed_at(c.x_max()) == 0.0);
-  CHECK(c.max_speed() == rel_approx(c.speed_at(c.x_min()), 1e-12));
+  CHECK(c.max_speed() == regolith::test::rel(c.speed_at(c.x_min()), 1e-12));
   CHECK(c.mass_faster_than(c.max_speed()) == 0.0);
-  CHECK(c.mass_faster_than(1e-9) == rel_approx(c.total_mass(), 1e-6));
+  CHECK(c.mass_faster_than(1e-9) == regolith::test::rel(c.total_mass(), 1e-6));
   for (double f : {0.01, 0.1, 0.5}) {
     const double vv = f * c.max_speed();
-    CHECK(c.speed_at(c.position_for_speed(vv)) == rel_approx(vv, 1e-10));
+    CHECK(c.speed_at(c.position_for_speed(vv)) == regolith::test::rel(vv, 1e-10));
   }
 }
 

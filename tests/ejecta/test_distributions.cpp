@@ -2,7 +2,7 @@
 // matches its PDF (chi-square at fixed seed; a test fails at p < 1e-3, i.e. ~3.3 sigma).
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/chi_squared.hpp>
@@ -61,12 +61,12 @@ TEST_CASE("refitted Gault-Wedekind cubics are the least-squares cubics through T
     }
     const Eigen::VectorXd c = A.colPivHouseholderQr().solve(y);
     const auto& ours = side == 0 ? ej::gault_wedekind_downstream : ej::gault_wedekind_upstream;
-    for (int k = 0; k < 4; ++k) CHECK(ours[k] == rel_approx(c[k], 1e-5));
+    for (int k = 0; k < 4; ++k) CHECK(ours[k] == regolith::test::rel(c[k], 1e-5));
   }
   // 4.1's printed cubic coefficient 3e-4 is 3.21e-4 rounded; 4.2's -4.2e-4 should be -4.66e-4:
   // as printed, 4.2 gives -14.8 deg at 75 deg where Table 4 has -35 (a 20-degree miss).
-  CHECK(ej::gault_wedekind_downstream[0] == rel_approx(3.21e-4, 1e-3));
-  CHECK(ej::gault_wedekind_upstream[0] == rel_approx(-4.66e-4, 1e-3));
+  CHECK(ej::gault_wedekind_downstream[0] == regolith::test::rel(3.21e-4, 1e-3));
+  CHECK(ej::gault_wedekind_upstream[0] == regolith::test::rel(-4.66e-4, 1e-3));
   CHECK(ej::cubic_deg(ej::gault_wedekind_upstream_printed, 75.0) - (-35.0) == doctest::Approx(20.2).epsilon(0.01));
   CHECK(std::abs(ej::cubic_deg(ej::gault_wedekind_upstream, 75.0) - (-35.0)) < 1.0);
 }
@@ -87,7 +87,7 @@ TEST_CASE("zenith distributions integrate to one over [0, pi/2] and their sample
       double total = 0;
       for (int k = 0; k < 30; ++k)
         total += integrate([&](double a) { return z.pdf(a, g); }, k * pi / 60, (k + 1) * pi / 60);
-      CHECK(total == rel_approx(1.0, 1e-9));
+      CHECK(total == regolith::test::rel(1.0, 1e-9));
       const double p =
           chi_square_p([&] { return z.sample(rng, g); }, [&](double a) { return z.pdf(a, g); }, 0.0, pi / 2, 90, 40000);
       CHECK(p > 1e-3);
@@ -112,7 +112,7 @@ TEST_CASE("azimuth distributions integrate to one over (-pi, pi] and their sampl
       double total = 0;
       for (int k = 0; k < 40; ++k)
         total += integrate([&](double x) { return a.pdf(x, ai); }, -pi + k * pi / 20, -pi + (k + 1) * pi / 20);
-      CHECK(total == rel_approx(1.0, 1e-9));
+      CHECK(total == regolith::test::rel(1.0, 1e-9));
       CHECK(chi_square_p([&] { return a.sample(rng, ai); }, [&](double x) { return a.pdf(x, ai); }, -pi, pi, 120,
                          40000) > 1e-3);
     };
@@ -121,7 +121,7 @@ TEST_CASE("azimuth distributions integrate to one over (-pi, pi] and their sampl
     check(rc, "raised-cosine variant");
   }
   // 4.9 is continuous at 60 degrees in its cosine branch: 1 + cos (lobe coefficient 1).
-  CHECK(var.pdf(0.0, pi / 3) == rel_approx(2.0 / (2 * pi), 1e-12));
+  CHECK(var.pdf(0.0, pi / 3) == regolith::test::rel(2.0 / (2 * pi), 1e-12));
 }
 
 TEST_CASE("the scaling-law speed distribution integrates to one and its samplers match, with cut-offs") {
@@ -129,19 +129,19 @@ TEST_CASE("the scaling-law speed distribution integrates to one and its samplers
   const ej::Crater crater(ej::materials::regolith, c);
   const double v_rim = ej::EjectaSpeedDistribution::rim_speed(crater);
   const ej::EjectaSpeedDistribution sd(crater, v_rim);
-  CHECK(sd.min_speed() == rel_approx(v_rim, 1e-9));
-  CHECK(sd.max_speed() == rel_approx(crater.max_speed(), 1e-12));
+  CHECK(sd.min_speed() == regolith::test::rel(v_rim, 1e-9));
+  CHECK(sd.max_speed() == regolith::test::rel(crater.max_speed(), 1e-12));
   // Integrate in log v (the density spans decades).
   const double lo = std::log(sd.min_speed()), hi = std::log(sd.max_speed());
   double total = 0;
   for (int k = 0; k < 40; ++k)
     total += integrate([&](double t) { return sd.pdf(std::exp(t)) * std::exp(t); }, lo + k * (hi - lo) / 40,
                        lo + (k + 1) * (hi - lo) / 40);
-  CHECK(total == rel_approx(1.0, 1e-6));
+  CHECK(total == regolith::test::rel(1.0, 1e-6));
   // The mass above v: 1 - CDF equals fraction_faster (independent of the sampler).
   const double vm = std::sqrt(sd.min_speed() * sd.max_speed());
   CHECK(integrate([&](double t) { return sd.pdf(std::exp(t)) * std::exp(t); }, std::log(vm), hi) ==
-        rel_approx(sd.fraction_faster(vm), 1e-6));
+        regolith::test::rel(sd.fraction_faster(vm), 1e-6));
   regolith::Rng rng(23, 0);
   // Sampler in log v.
   auto logpdf = [&](double t) { return sd.pdf(std::exp(t)) * std::exp(t); };
@@ -150,7 +150,7 @@ TEST_CASE("the scaling-law speed distribution integrates to one and its samplers
   const double v1 = 2 * sd.min_speed(), v2 = 0.2 * sd.max_speed();
   const double pw = sd.fraction_between(v1, v2);
   const auto win = sd.window(v1, v2);
-  CHECK(win.fraction == rel_approx(pw, 1e-12));
+  CHECK(win.fraction == regolith::test::rel(pw, 1e-12));
   CHECK(chi_square_p([&] { return std::log(sd.sample_in(rng, win)); }, [&](double t) { return logpdf(t) / pw; },
                      std::log(v1), std::log(v2), 40, 40000) > 1e-3);
   CHECK(chi_square_p([&] { return std::log(sd.sample_between(rng, v1, v2)); }, [&](double t) { return logpdf(t) / pw; },
@@ -160,9 +160,10 @@ TEST_CASE("the scaling-law speed distribution integrates to one and its samplers
 TEST_CASE("O'Keefe-Ahrens sizes: fragments per kg and the sampler follow eqs. 4.20-4.24") {
   const ej::OKeefeAhrensSizes oa;
   const ej::FragmentSource src{10.0, 2.0, 0.4};
-  CHECK(oa.largest_fragment(src) == rel_approx(0.2 * std::pow(10.0, 0.8), 1e-14));
+  CHECK(oa.largest_fragment(src) == regolith::test::rel(0.2 * std::pow(10.0, 0.8), 1e-14));
   // 4.21-4.22: delta = 9 mu / alpha = 7.2.
-  CHECK(oa.largest_fragment_at(20.0, src) == rel_approx(oa.largest_fragment(src) * std::pow(10.0, -7.2), 1e-12));
+  CHECK(oa.largest_fragment_at(20.0, src) ==
+        regolith::test::rel(oa.largest_fragment(src) * std::pow(10.0, -7.2), 1e-12));
   const double v = 5.0;
   const double k = pi / 6 * oa.particle_density;
   const double d_lo = 1e-5, d_hi = 1e-3;
@@ -178,7 +179,7 @@ TEST_CASE("O'Keefe-Ahrens sizes: fragments per kg and the sampler follow eqs. 4.
         return dfdm(m) / m * m;
       },
       std::log(k * d_lo * d_lo * d_lo), std::log(k * d_hi * d_hi * d_hi));
-  CHECK(oa.number_per_kg(v, src, d_lo, d_hi) == rel_approx(numeric, 1e-6));
+  CHECK(oa.number_per_kg(v, src, d_lo, d_hi) == regolith::test::rel(numeric, 1e-6));
   regolith::Rng rng(24, 0);
   // Sampler, in log d: density of ln d is proportional to m^(alpha/3 - 1) * 3 = d^(alpha - 3).
   const double q = oa.alpha - 3.0;

@@ -3,7 +3,7 @@
 // and bad settings throw with the parameter's name.
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <cmath>
 #include <regolith/core/parallel.hpp>
@@ -69,7 +69,7 @@ TEST_CASE("importance-sampled environment agrees with the brute-force estimator 
   for (int q = 0; q < ej::quantity_count; ++q) {
     double sum = 0;
     for (double x : ri.faces[1].histograms[q].flux) sum += x;
-    CHECK(sum == rel_approx(ri.faces[1].flux, 1e-12));
+    CHECK(sum == regolith::test::rel(ri.faces[1].flux, 1e-12));
   }
 }
 
@@ -84,8 +84,8 @@ TEST_CASE("the estimator's error falls as 1/sqrt(N) and matches the spread of in
   MESSAGE("relative error * sqrt(N): " << scaled[0] << ", " << scaled[1] << ", " << scaled[2]);
   // sigma * sqrt(N) is constant for a 1/sqrt(N) estimator; its own estimate scatters by ~10-20%
   // at these N for this weight distribution, so 35% bounds the three values.
-  CHECK(scaled[1] == rel_approx(scaled[0], 0.35));
-  CHECK(scaled[2] == rel_approx(scaled[1], 0.35));
+  CHECK(scaled[1] == regolith::test::rel(scaled[0], 0.35));
+  CHECK(scaled[2] == regolith::test::rel(scaled[1], 0.35));
   // Spread of 12 independent replicas at N = 1500 vs the reported sigma (std of a std from 12
   // samples: ~21% one-sigma; the check allows 2.5 of those).
   std::vector<double> totals;
@@ -100,7 +100,7 @@ TEST_CASE("the estimator's error falls as 1/sqrt(N) and matches the spread of in
   for (double t : totals) mean += t / totals.size();
   for (double t : totals) var += (t - mean) * (t - mean) / (totals.size() - 1);
   MESSAGE("replica spread " << std::sqrt(var) << ", mean reported sigma " << reported);
-  CHECK(std::sqrt(var) == rel_approx(reported, 0.55));
+  CHECK(std::sqrt(var) == regolith::test::rel(reported, 0.55));
 }
 
 TEST_CASE("the environment is identical for 1 and 2 threads") {

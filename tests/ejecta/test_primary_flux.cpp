@@ -2,7 +2,7 @@
 // isotropic angle law and the sporadic speed distribution, and the tabulated-environment reader.
 #include <doctest/doctest.h>
 
-#include "rel_approx.hpp"
+#include "regolith_test.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
@@ -24,26 +24,26 @@ double chi_square_p(double chi2, double dof) {
 
 TEST_CASE("Gruen flux: ~1.5 impacts of >= 1 ug per m^2 per year and its derivative is analytic") {
   // g(1e-6 g) = 4.73e-8 m^-2 s^-1 (Gruen et al. 1985, Fig. 13 normalises to this mass).
-  CHECK(ej::grun_flux(1e-9) * ej::seconds_per_year == rel_approx(1.50, 0.02));
+  CHECK(ej::grun_flux(1e-9) * ej::seconds_per_year == regolith::test::rel(1.50, 0.02));
   CHECK(ej::grun_flux(1e-12) > ej::grun_flux(1e-9));
   for (double m : {1e-15, 1e-12, 1e-9, 1e-6, 1e-3, 1.0}) {
     const double h = 1e-6 * m;
     const double fd = -(ej::grun_flux(m + h) - ej::grun_flux(m - h)) / (2 * h);
-    CHECK(ej::grun_flux_density(m) == rel_approx(fd, 1e-6));
+    CHECK(ej::grun_flux_density(m) == regolith::test::rel(fd, 1e-6));
   }
 }
 
 TEST_CASE("NEO flux follows eq. 3.4: 2.89e-11 per m^2 per year above 1 kg") {
-  CHECK(ej::neo_flux(1.0) * ej::seconds_per_year == rel_approx(2.89e-11, 1e-12));
-  CHECK(ej::neo_flux(10.0) / ej::neo_flux(1.0) == rel_approx(std::pow(10.0, -0.9), 1e-12));
+  CHECK(ej::neo_flux(1.0) * ej::seconds_per_year == regolith::test::rel(2.89e-11, 1e-12));
+  CHECK(ej::neo_flux(10.0) / ej::neo_flux(1.0) == regolith::test::rel(std::pow(10.0, -0.9), 1e-12));
 }
 
 TEST_CASE("meteoroid density populations: weights 53.8 and 39.7, medians 841 and 3866 kg/m^3") {
-  CHECK(ej::low_density_population.median() == rel_approx(841., 1e-3));
-  CHECK(ej::high_density_population.median() == rel_approx(3866., 1e-3));
+  CHECK(ej::low_density_population.median() == regolith::test::rel(841., 1e-3));
+  CHECK(ej::high_density_population.median() == regolith::test::rel(3866., 1e-3));
   const double w = gauss_kronrod<double, 61>::integrate([](double d) { return ej::low_density_population.pdf(d); }, 1.0,
                                                         1e5, 15, 1e-12);
-  CHECK(w == rel_approx(ej::low_density_population.weight, 1e-8));
+  CHECK(w == regolith::test::rel(ej::low_density_population.weight, 1e-8));
   // Sampling: the fraction in the low population (sigma = sqrt(p(1-p)/N) = 0.0016 at N = 1e5).
   regolith::Rng rng(5, 0);
   int low = 0;
@@ -55,7 +55,7 @@ TEST_CASE("meteoroid density populations: weights 53.8 and 39.7, medians 841 and
 TEST_CASE("the isotropic impact-angle law 3.1 integrates to 1 and peaks at 45 degrees") {
   const double total = gauss_kronrod<double, 31>::integrate([](double a) { return ej::isotropic_impact_zenith_pdf(a); },
                                                             0.0, std::numbers::pi / 2);
-  CHECK(total == rel_approx(1.0, 1e-13));
+  CHECK(total == regolith::test::rel(1.0, 1e-13));
   regolith::Rng rng(11, 0);
   const int bins = 18, n = 90000;
   std::vector<int> h(bins, 0);
@@ -75,11 +75,11 @@ TEST_CASE("sporadic speeds at the Moon: normalised on 2.38-72.2 km/s, mean 14.9 
   // The SSP 30425 Earth distribution itself is normalised to 1.005 (published coefficients).
   const double earth = gauss_kronrod<double, 61>::integrate([](double v) { return ej::ssp30425_speed_pdf_earth(v); },
                                                             11.1, 72.2, 15, 1e-10);
-  CHECK(earth == rel_approx(1.0, 0.01));
+  CHECK(earth == regolith::test::rel(1.0, 0.01));
   const double total =
       gauss_kronrod<double, 61>::integrate([&](double v) { return s.pdf(v); }, s.min_speed(), s.max_speed(), 15, 1e-10);
-  CHECK(total == rel_approx(1.0, 1e-4));
-  CHECK(s.min_speed() == rel_approx(2375.94, 1e-5));
+  CHECK(total == regolith::test::rel(1.0, 1e-4));
+  CHECK(s.min_speed() == regolith::test::rel(2375.94, 1e-5));
   // Mean speed by an independent route: integrate over the Earth speed v_E, mapping each to
   // v_M = sqrt(v_E^2 - 11.1^2 + 2.376^2) with the focusing ratio G_M/G_E as weight.
   auto weight = [](double ve) {
@@ -93,7 +93,7 @@ TEST_CASE("sporadic speeds at the Moon: normalised on 2.38-72.2 km/s, mean 14.9 
     den += gauss_kronrod<double, 61>::integrate(weight, a, b, 15, 1e-12);
   }
   MESSAGE("mean lunar impact speed " << s.mean() << " m/s (independent: " << num / den << ")");
-  CHECK(s.mean() == rel_approx(num / den, 1e-4));  // grid of 4000 points: O(h^2) ~ 1e-6
+  CHECK(s.mean() == regolith::test::rel(num / den, 1e-4));  // grid of 4000 points: O(h^2) ~ 1e-6
   regolith::Rng rng(12, 0);
   const int bins = 40, n = 200000;
   std::vector<int> h(bins, 0);
@@ -124,15 +124,16 @@ TEST_CASE("a tabulated primary environment read from CSV reproduces its flux and
     f << "20,30,0,3\n15,60,90,1\n";
   }
   const auto t = ej::TabulatedPrimary::from_csv(path, 1e-9);
-  CHECK(t.total_flux() * ej::seconds_per_year == rel_approx(4.0, 1e-12));
-  CHECK(t.flux(1e-9, 1e3) == rel_approx(t.total_flux() * (1 - ej::grun_flux(1e3) / ej::grun_flux(1e-9)), 1e-12));
+  CHECK(t.total_flux() * ej::seconds_per_year == regolith::test::rel(4.0, 1e-12));
+  CHECK(t.flux(1e-9, 1e3) ==
+        regolith::test::rel(t.total_flux() * (1 - ej::grun_flux(1e3) / ej::grun_flux(1e-9)), 1e-12));
   regolith::Rng rng(13, 0);
   int first = 0;
   const int n = 40000;
   for (int i = 0; i < n; ++i) {
     const auto p = t.sample_kinematics(rng, 1e-6);
     first += p.speed == 20e3;
-    if (p.speed != 20e3) CHECK(p.zenith == rel_approx(std::numbers::pi / 3, 1e-12));
+    if (p.speed != 20e3) CHECK(p.zenith == regolith::test::rel(std::numbers::pi / 3, 1e-12));
   }
   CHECK(std::abs(first / double(n) - 0.75) < 5 * std::sqrt(0.75 * 0.25 / n));  // 5 sigma
   {

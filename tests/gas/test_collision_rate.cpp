@@ -7,11 +7,11 @@
 #include <regolith/gas.hpp>
 #include <string>
 
-#include "gas_check.hpp"
+#include "regolith_test.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
-using regolith::gas::test::relative_error;
+using regolith::test::relative_error;
 
 namespace {
 // Bird (4.64): nu = 4 d^2 n sqrt(pi k T_ref / m) (T/T_ref)^(1-omega); per volume n nu / 2.

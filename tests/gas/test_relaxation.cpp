@@ -13,11 +13,11 @@
 #include <regolith/gas.hpp>
 
 #include <vector>
-#include "gas_check.hpp"
+#include "regolith_test.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
-using regolith::gas::test::relative_error;
+using regolith::test::relative_error;
 
 namespace {
 double chi_square_p(double chi2, double dof) {

@@ -4,11 +4,11 @@
 #include <cmath>
 #include <regolith/gas.hpp>
 
-#include "gas_check.hpp"
+#include "regolith_test.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
-using regolith::gas::test::relative_error;
+using regolith::test::relative_error;
 
 TEST_CASE(
     "Time-averaged fields of a drifting equilibrium gas recover its density, velocity, temperatures and pressure") {

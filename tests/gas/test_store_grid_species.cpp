@@ -5,11 +5,11 @@
 #include <regolith/gas.hpp>
 #include <string>
 
-#include "gas_check.hpp"
+#include "regolith_test.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
-using regolith::gas::test::relative_error;
+using regolith::test::relative_error;
 
 TEST_CASE("Bird's Appendix A viscosities follow from the table's VHS diameters") {
   // Bird (1994) Table A1 lists mu_ref at 273 K; recomputing it from d_ref, omega and m
