@@ -1,0 +1,230 @@
+// Contact laws (plume-surface-dsmc-dem.txt section II B: linear spring-dashpot with
+// Coulomb friction; PHYSICS-NOTES E for the closed forms). A law is a small value type
+// (hoomd-style evaluator) satisfying grain::ContactLaw: the pair loop in dem.hpp is
+// written once and calls law.force() for every overlapping pair and grain-wall contact.
+//
+// Conventions: the normal n points from j to i (from the wall into the grain), the
+// overlap delta = R_i + R_j - |x_i - x_j| > 0, the relative velocity is that of i's
+// surface relative to j's at the contact point, v_rel = v_i - v_j - (R_i w_i + R_j w_j) x n.
+// The returned force acts on i; j receives its negative, and both feel the torque
+// -R (n x F_t). The tangential history xi is the elastic tangential displacement: it is
+// turned into the current tangent plane (magnitude kept) each step, grows by v_t dt, and
+// is cut back to the Coulomb limit |F_t| <= mu |F_n| when the contact slides (Cundall &
+// Strack 1979). The normal force may become tensile at the end of a damped contact: the
+// contact ends at delta = 0, which is what the closed forms of PHYSICS-NOTES E assume.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <concepts>
+#include <limits>
+#include <numbers>
+
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+#include "regolith/grain/material.hpp"
+
+namespace regolith::grain {
+
+/// Geometry and kinematics of one contact.
+struct ContactState {
+  Vec3 normal;              ///< unit normal from j to i
+  double overlap;           ///< delta > 0 [m]
+  Vec3 relative_velocity;   ///< contact-point velocity of i relative to j [m/s]
+  double effective_mass;    ///< m* = m_i m_j / (m_i + m_j) (wall or frozen partner: m_i) [kg]
+  double effective_radius;  ///< R* = R_i R_j / (R_i + R_j) (wall: R_i) [m]
+};
+
+/// Force on grain i and its tangential part (the torque is -R n x tangential).
+struct ContactForce {
+  Vec3 force;
+  Vec3 tangential;
+};
+
+/// Stability limit of velocity Verlet for a damped oscillator of stiffness k, mass m and
+/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (PHYSICS-NOTES E).
+[[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) noexcept {
+  const double omega0 = std::sqrt(stiffness / mass);
+  return 2.0 / omega0 * (std::sqrt(1.0 + zeta * zeta) - zeta);
+}
+
+namespace detail {
+// Turns the stored tangential displacement into the current tangent plane, keeping its
+// length (the contact frame rotates with the pair), then adds this step's slip.
+inline void update_tangential_history(Vec3& xi, const Vec3& n, const Vec3& vt, double dt) noexcept {
+  const double xn = xi.dot(n);
+  if (xn != 0.0) {
+    const double before = xi.squaredNorm();
+    xi -= xn * n;
+    const double after = xi.squaredNorm();
+    if (after > 0.0) xi *= std::sqrt(before / after);
+  }
+  xi += vt * dt;
+}
+
+// Coulomb cut-off: if the trial force exceeds mu |F_n| the contact slides at the limit and
+// the spring is shortened to match (so that unloading starts from the sliding force).
+inline void coulomb_limit(Vec3& ft, Vec3& xi, const Vec3& vt, double limit, double kt, double ct) noexcept {
+  const double f2 = ft.squaredNorm();
+  if (f2 > limit * limit) {
+    ft *= limit / std::sqrt(f2);
+    if (kt > 0.0) xi = -(ft + ct * vt) / kt;
+  }
+}
+}  // namespace detail
+
+// clang-format off
+/// A contact law: parameters per material pair, force and stored energy per contact, and
+/// the stability limit the time-step check uses. See docs/concepts/ContactLaw.md.
+template <class L>
+concept ContactLaw = std::copy_constructible<L> &&
+  requires(const L& law, const typename L::Params& p, const PairProperties& pp, const ContactState& c,
+           typename L::History& h, double x) {
+    typename L::Params;
+    typename L::History;
+    { L::enabled } -> std::convertible_to<bool>;
+    { law.params(pp) } -> std::same_as<typename L::Params>;
+    { law.force(p, c, h, x) } noexcept -> std::same_as<ContactForce>;
+    { law.energy(p, c, h) } -> std::convertible_to<double>;
+    { law.critical_step(p, x, x) } -> std::convertible_to<double>;
+  };
+// clang-format on
+
+/// No contacts at all (a dilute spray): the simulation builds no neighbour list and stores
+/// no history.
+struct NoContact {
+  struct Params {};
+  struct History {};
+  static constexpr bool enabled = false;
+  [[nodiscard]] Params params(const PairProperties&) const noexcept { return {}; }
+  [[nodiscard]] ContactForce force(const Params&, const ContactState&, History&, double) const noexcept {
+    return {Vec3::Zero(), Vec3::Zero()};
+  }
+  [[nodiscard]] double energy(const Params&, const ContactState&, const History&) const noexcept { return 0.0; }
+  [[nodiscard]] double critical_step(const Params&, double, double) const noexcept {
+    return std::numeric_limits<double>::infinity();
+  }
+};
+
+/// Linear spring-dashpot with tangential history and Coulomb friction (the reference's LSD
+/// model). Normal damping c_n = 2 zeta sqrt(k_n m*) with zeta from the restitution e, so
+/// that every pair rebounds with e whatever its masses; or, when gamma_n >= 0 is given,
+/// LAMMPS' gran/hooke convention c_n = m* gamma_n. Tangential damping c_t = m* gamma_t.
+struct LinearSpringDashpot {
+  double gamma_n = -1.0;  ///< [1/s]; < 0: damping from the restitution coefficient
+  double gamma_t = 0.0;   ///< [1/s] tangential damping rate (LAMMPS gamma_t, 0 = none)
+
+  struct Params {
+    double kn, kt;     ///< N/m
+    double damp_sqrt;  ///< c_n = damp_sqrt sqrt(m*) + damp_mass m*
+    double damp_mass;  ///< 1/s
+    double damp_t;     ///< c_t = damp_t m*
+    double mu;
+    double zeta;  ///< damping ratio from e (for the stability limit)
+  };
+  using History = Vec3;
+  static constexpr bool enabled = true;
+
+  [[nodiscard]] Params params(const PairProperties& pp) const {
+    const double zeta = damping_ratio_from_restitution(pp.restitution);
+    if (gamma_n >= 0.0) return {pp.normal_stiffness, pp.tangential_stiffness, 0.0, gamma_n, gamma_t, pp.friction, -1.0};
+    return {pp.normal_stiffness,
+            pp.tangential_stiffness,
+            2.0 * zeta * std::sqrt(pp.normal_stiffness),
+            0.0,
+            gamma_t,
+            pp.friction,
+            zeta};
+  }
+
+  [[nodiscard]] ContactForce force(const Params& p, const ContactState& c, History& xi, double dt) const noexcept {
+    const Vec3& n = c.normal;
+    const double vn = c.relative_velocity.dot(n);
+    const double cn =
+        p.damp_mass * c.effective_mass + (p.damp_sqrt != 0.0 ? p.damp_sqrt * std::sqrt(c.effective_mass) : 0.0);
+    const double fn = p.kn * c.overlap - cn * vn;  // delta_dot = -v_n
+    const Vec3 vt = c.relative_velocity - vn * n;
+    detail::update_tangential_history(xi, n, vt, dt);
+    const double ct = p.damp_t * c.effective_mass;
+    Vec3 ft = -p.kt * xi - ct * vt;
+    detail::coulomb_limit(ft, xi, vt, p.mu * std::abs(fn), p.kt, ct);
+    return {fn * n + ft, ft};
+  }
+
+  [[nodiscard]] double energy(const Params& p, const ContactState& c, const History& xi) const noexcept {
+    return 0.5 * p.kn * c.overlap * c.overlap + 0.5 * p.kt * xi.squaredNorm();
+  }
+
+  /// Smallest of the normal (damped) and tangential limits. With rotation the tangential
+  /// spring acts on the reduced mass (2/7) m* for any two solid spheres, so k_t = (2/7) k_n
+  /// gives the normal frequency and Table II's k_t = k_n a sqrt(7/2) higher one.
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double /*r_eff*/) const noexcept {
+    const double zeta = p.zeta >= 0.0 ? p.zeta : 0.5 * p.damp_mass * m_eff / std::sqrt(p.kn * m_eff);
+    double dt = verlet_stability_limit(p.kn, m_eff, zeta);
+    if (p.kt > 0.0) {
+      const double mt = 2.0 / 7.0 * m_eff;
+      const double zeta_t = 0.5 * p.damp_t * m_eff / std::sqrt(p.kt * mt);
+      dt = std::min(dt, verlet_stability_limit(p.kt, mt, zeta_t));
+    }
+    return dt;
+  }
+};
+
+/// Hertz-Mindlin (no-slip Mindlin tangential stiffness) with the damping of Tsuji et al.
+/// (1992) as written in LIGGGHTS: S_n = 2 E* sqrt(R* delta), S_t = 8 G* sqrt(R* delta),
+/// F_n = (4/3) E* sqrt(R*) delta^{3/2} + 2 sqrt(5/6) beta sqrt(S_n m*) delta_dot,
+/// F_t = -S_t xi - 2 sqrt(5/6) beta sqrt(S_t m*) v_t, beta = -ln e / sqrt(pi^2 + ln^2 e).
+/// The stiffness grows with overlap, so the stability limit needs an impact speed:
+/// max_impact_speed sets the overlap (Hertz delta_max) at which the tangent stiffness is taken.
+struct HertzMindlin {
+  double max_impact_speed = 1.0;  ///< m/s, for critical_step only
+
+  struct Params {
+    double e_star, g_star, mu, beta;
+  };
+  using History = Vec3;
+  static constexpr bool enabled = true;
+
+  [[nodiscard]] Params params(const PairProperties& pp) const {
+    return {pp.effective_youngs, pp.effective_shear, pp.friction, damping_ratio_from_restitution(pp.restitution)};
+  }
+
+  [[nodiscard]] ContactForce force(const Params& p, const ContactState& c, History& xi, double dt) const noexcept {
+    constexpr double k_damp = 1.8257418583505538;  // 2 sqrt(5/6)
+    const Vec3& n = c.normal;
+    const double root = std::sqrt(c.effective_radius * c.overlap);
+    const double sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
+    const double vn = c.relative_velocity.dot(n);
+    const double fn = 2.0 / 3.0 * sn * c.overlap - k_damp * p.beta * std::sqrt(sn * c.effective_mass) * vn;
+    const Vec3 vt = c.relative_velocity - vn * n;
+    detail::update_tangential_history(xi, n, vt, dt);
+    const double ct = k_damp * p.beta * std::sqrt(st * c.effective_mass);
+    Vec3 ft = -st * xi - ct * vt;
+    detail::coulomb_limit(ft, xi, vt, p.mu * std::abs(fn), st, ct);
+    return {fn * n + ft, ft};
+  }
+
+  [[nodiscard]] double energy(const Params& p, const ContactState& c, const History& xi) const noexcept {
+    const double root = std::sqrt(c.effective_radius * c.overlap);
+    return 8.0 / 15.0 * p.e_star * root * c.overlap * c.overlap + 4.0 * p.g_star * root * xi.squaredNorm();
+  }
+
+  /// Tangent stiffnesses at the Hertz maximum overlap of an impact at max_impact_speed.
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double r_eff) const noexcept {
+    const double v = max_impact_speed;
+    const double delta = std::pow(15.0 * m_eff * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4);
+    const double root = std::sqrt(r_eff * delta);
+    const double sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
+    constexpr double k_damp = 1.8257418583505538;
+    const double zeta_n = 0.5 * k_damp * p.beta;  // c_n / (2 sqrt(S_n m*))
+    const double mt = 2.0 / 7.0 * m_eff;
+    const double zeta_t = 0.5 * k_damp * p.beta * std::sqrt(m_eff / mt);
+    return std::min(verlet_stability_limit(sn, m_eff, zeta_n), verlet_stability_limit(st, mt, zeta_t));
+  }
+};
+
+static_assert(ContactLaw<NoContact>);
+static_assert(ContactLaw<LinearSpringDashpot>);
+static_assert(ContactLaw<HertzMindlin>);
+
+}  // namespace regolith::grain

@@ -1,0 +1,290 @@
+// Neighbour search for the DEM (plume-surface-dsmc-dem.txt Fig. 2(b), step 1): cell-linked
+// lists and a half Verlet list with a skin (Verlet 1967), rebuilt only when some grain has
+// moved more than half the skin since the last build, so no pair can come into contact
+// unseen. Radii may differ: pair (i, j) is listed when |x_i - x_j| < R_i + R_j + skin, with
+// cells at least 2 R_max + skin wide.
+//
+// The list is a half list in CSR form, row i holding partners j > i in increasing order,
+// plus its transpose (for each j, the entries that name it), so that a pair force is
+// computed once and its reaction gathered per grain in a fixed order: race-free and
+// bitwise identical for any thread count.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+#include "regolith/core/parallel.hpp"
+#include "regolith/grain/grains.hpp"
+
+namespace regolith::grain {
+
+namespace detail {
+inline constexpr Index parallel_min_grains = 2048;
+
+/// Runs body(begin, end, thread) over contiguous static chunks of [0, n): in parallel for
+/// large n, serially (no OpenMP overhead) for small n.
+template <class Body>
+void parallel_chunks(Index n, Body&& body) {
+#ifdef _OPENMP
+  if (n >= parallel_min_grains && omp_get_max_threads() > 1) {
+#pragma omp parallel
+    {
+      const Index t = omp_get_thread_num(), nt = omp_get_num_threads();
+      body(n * t / nt, n * (t + 1) / nt, static_cast<int>(t));
+    }
+    return;
+  }
+#endif
+  body(Index{0}, n, 0);
+}
+}  // namespace detail
+
+/// The simulation box: lo..hi [m], periodic or not per axis. Non-periodic axes only bound
+/// the cell grid (grains beyond it are binned into the edge cells, still found).
+struct Domain {
+  Vec3 lo = Vec3::Zero();
+  Vec3 hi = Vec3::Ones();
+  std::array<bool, 3> periodic{false, false, false};
+
+  void validate() const {
+    for (int d = 0; d < 3; ++d) require_greater("domain extent hi - lo [m]", hi[d] - lo[d], 0.0);
+  }
+  [[nodiscard]] Vec3 length() const { return hi - lo; }
+  [[nodiscard]] bool any_periodic() const { return periodic[0] || periodic[1] || periodic[2]; }
+};
+
+/// Minimum-image separation x_i - x_j on periodic axes.
+struct MinimumImage {
+  std::array<double, 3> length{0, 0, 0}, inv_length{0, 0, 0};
+  std::array<bool, 3> periodic{false, false, false};
+  bool any = false;
+
+  MinimumImage() = default;
+  explicit MinimumImage(const Domain& dom) : periodic(dom.periodic), any(dom.any_periodic()) {
+    for (int d = 0; d < 3; ++d) length[d] = dom.hi[d] - dom.lo[d], inv_length[d] = 1.0 / length[d];
+  }
+  void apply(double* dx) const noexcept {
+    if (!any) return;
+    for (int d = 0; d < 3; ++d)
+      if (periodic[d]) dx[d] -= length[d] * std::nearbyint(dx[d] * inv_length[d]);
+  }
+};
+
+/// Uniform cell grid with counting-sorted members.
+class CellGrid {
+ public:
+  void build(const Grains& g, const Domain& dom, double min_cell_size) {
+    require_positive("cell size [m]", min_cell_size);
+    for (int d = 0; d < 3; ++d) {
+      const double len = dom.hi[d] - dom.lo[d];
+      n_[d] = std::max(1, static_cast<int>(std::floor(len / min_cell_size)));
+      // a very large box in a non-periodic direction: cap the grid, cells only get bigger
+      n_[d] = std::min(n_[d], 1 << 10);
+      size_[d] = len / n_[d];
+      lo_[d] = dom.lo[d];
+      periodic_[d] = dom.periodic[d];
+      if (periodic_[d] && n_[d] < 3)
+        regolith::detail::throw_invalid("periodic box length [m]", len, ">= 3 (2 R_max + skin) on each periodic axis");
+    }
+    const Index n = g.size();
+    cell_.resize(static_cast<std::size_t>(n));
+    const double* x = g.x_data();
+    for (Index i = 0; i < n; ++i) cell_[static_cast<std::size_t>(i)] = cell_of(x + 3 * i);
+    const std::size_t nc = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+    start_.assign(nc + 1, 0);
+    for (auto c : cell_) ++start_[static_cast<std::size_t>(c) + 1];
+    for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
+    members_.resize(static_cast<std::size_t>(n));
+    std::vector<std::int32_t> fill(start_.begin(), start_.end() - 1);
+    for (Index i = 0; i < n; ++i)
+      members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_[static_cast<std::size_t>(i)])]++)] =
+          static_cast<std::int32_t>(i);
+  }
+
+  [[nodiscard]] std::int32_t cell_of(const double* x) const noexcept {
+    std::array<int, 3> c{};
+    for (int d = 0; d < 3; ++d) {
+      int k = static_cast<int>(std::floor((x[d] - lo_[d]) / size_[d]));
+      if (periodic_[d]) {
+        k %= n_[d];
+        if (k < 0) k += n_[d];
+      } else {
+        k = std::clamp(k, 0, n_[d] - 1);
+      }
+      c[d] = k;
+    }
+    return static_cast<std::int32_t>((c[2] * n_[1] + c[1]) * n_[0] + c[0]);
+  }
+  /// Cell of grain i at the last build.
+  [[nodiscard]] std::int32_t cell(Index i) const { return cell_[static_cast<std::size_t>(i)]; }
+  /// Grains in cell order (a cell's members contiguous).
+  [[nodiscard]] const std::vector<std::int32_t>& members() const { return members_; }
+
+  /// The distinct cells adjacent to (and including) cell c.
+  int neighbours(std::int32_t c, std::array<std::int32_t, 27>& out) const {
+    const int cx = c % n_[0], cy = (c / n_[0]) % n_[1], cz = c / (n_[0] * n_[1]);
+    int count = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          std::array<int, 3> k{cx + dx, cy + dy, cz + dz};
+          bool ok = true;
+          for (int d = 0; d < 3; ++d) {
+            if (k[d] < 0 || k[d] >= n_[d]) {
+              if (!periodic_[d]) ok = false;
+              k[d] = (k[d] + n_[d]) % n_[d];
+            }
+          }
+          if (ok)
+            out[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>((k[2] * n_[1] + k[1]) * n_[0] + k[0]);
+        }
+    std::sort(out.begin(), out.begin() + count);
+    return static_cast<int>(std::unique(out.begin(), out.begin() + count) - out.begin());
+  }
+  [[nodiscard]] std::int32_t begin(std::int32_t c) const { return start_[static_cast<std::size_t>(c)]; }
+  [[nodiscard]] std::int32_t end(std::int32_t c) const { return start_[static_cast<std::size_t>(c) + 1]; }
+
+ private:
+  std::array<int, 3> n_{1, 1, 1};
+  std::array<double, 3> size_{1, 1, 1}, lo_{0, 0, 0};
+  std::array<bool, 3> periodic_{false, false, false};
+  std::vector<std::int32_t> cell_, start_, members_;
+};
+
+/// Half Verlet list with transpose. Pairs of two frozen grains are never listed.
+class VerletList {
+ public:
+  /// Builds the list for the current positions with the given skin [m].
+  void build(const Grains& g, const Domain& dom, double skin) {
+    require_positive("Verlet skin [m]", skin);
+    const Index n = g.size();
+    skin_ = skin;
+    image_ = MinimumImage(dom);
+    double r_max = 0.0;
+    for (Index i = 0; i < n; ++i) r_max = std::max(r_max, g.radius(i));
+    offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+    partners_.clear();
+    x_build_ = g.positions();
+    if (n == 0) {
+      t_offsets_.assign(1, 0);
+      t_entries_.clear();
+      return;
+    }
+    cells_.build(g, dom, 2.0 * r_max + skin);
+    const double* x = g.x_data();
+    const double* r = g.radius_data();
+    const double* im = g.inv_mass_data();
+    std::vector<std::int32_t> count(static_cast<std::size_t>(n), 0);
+    // Two passes (count, fill) over the same deterministic visiting order.
+    auto visit = [&](Index i, auto&& emit) {
+      std::array<std::int32_t, 27> nb{};
+      const int nn = cells_.neighbours(cells_.cell(i), nb);
+      for (int c = 0; c < nn; ++c) {
+        for (std::int32_t m = cells_.begin(nb[static_cast<std::size_t>(c)]);
+             m < cells_.end(nb[static_cast<std::size_t>(c)]); ++m) {
+          const std::int32_t j = cells_.members()[static_cast<std::size_t>(m)];
+          if (j <= i) continue;
+          if (im[i] == 0.0 && im[j] == 0.0) continue;
+          double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+          image_.apply(d);
+          const double cut = r[i] + r[j] + skin;
+          if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut) emit(j);
+        }
+      }
+    };
+    detail::parallel_chunks(n, [&](Index b, Index e, int) {
+      for (Index i = b; i < e; ++i) {
+        std::int32_t c = 0;
+        visit(i, [&](std::int32_t) { ++c; });
+        count[static_cast<std::size_t>(i)] = c;
+      }
+    });
+    for (Index i = 0; i < n; ++i)
+      offsets_[static_cast<std::size_t>(i) + 1] =
+          offsets_[static_cast<std::size_t>(i)] + count[static_cast<std::size_t>(i)];
+    partners_.resize(static_cast<std::size_t>(offsets_.back()));
+    detail::parallel_chunks(n, [&](Index b, Index e, int) {
+      for (Index i = b; i < e; ++i) {
+        std::int32_t* row = partners_.data() + offsets_[static_cast<std::size_t>(i)];
+        std::int32_t k = 0;
+        visit(i, [&](std::int32_t j) { row[k++] = j; });
+        std::sort(row, row + k);
+      }
+    });
+    // transpose: entries naming j as partner, in increasing entry order
+    t_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+    for (auto j : partners_) ++t_offsets_[static_cast<std::size_t>(j) + 1];
+    for (Index i = 0; i < n; ++i)
+      t_offsets_[static_cast<std::size_t>(i) + 1] += t_offsets_[static_cast<std::size_t>(i)];
+    t_entries_.resize(partners_.size());
+    std::vector<std::int32_t> fill(t_offsets_.begin(), t_offsets_.end() - 1);
+    for (std::size_t k = 0; k < partners_.size(); ++k)
+      t_entries_[static_cast<std::size_t>(fill[static_cast<std::size_t>(partners_[k])]++)] =
+          static_cast<std::int32_t>(k);
+  }
+
+  /// True when some grain moved more than half the skin since the build (or the store
+  /// changed size). Throws numerical_error on a non-finite position.
+  [[nodiscard]] bool needs_rebuild(const Grains& g, long long step = 0) const {
+    if (g.size() != x_build_.cols()) return true;
+    const double limit = 0.25 * skin_ * skin_;
+    double worst = 0.0;
+    const Index n = g.size();
+    const double* x = g.x_data();
+    const double* xb = x_build_.data();
+    Index bad = -1;
+    for (Index i = 0; i < n; ++i) {
+      double s = 0.0;
+      for (int d = 0; d < 3; ++d) s += (x[3 * i + d] - xb[3 * i + d]) * (x[3 * i + d] - xb[3 * i + d]);
+      if (!(s <= 1e300)) {
+        bad = i;
+        break;
+      }
+      worst = std::max(worst, s);
+    }
+    if (bad >= 0) fail_numerical("non-finite grain position", step, bad, x[3 * bad]);
+    return worst > limit;
+  }
+
+  [[nodiscard]] Index size() const noexcept { return static_cast<Index>(partners_.size()); }
+  [[nodiscard]] Index grains() const noexcept { return static_cast<Index>(offsets_.size()) - 1; }
+  [[nodiscard]] double skin() const noexcept { return skin_; }
+  [[nodiscard]] std::int32_t row_begin(Index i) const { return offsets_[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] std::int32_t row_end(Index i) const { return offsets_[static_cast<std::size_t>(i) + 1]; }
+  [[nodiscard]] std::int32_t partner(std::int32_t k) const { return partners_[static_cast<std::size_t>(k)]; }
+  [[nodiscard]] const std::int32_t* partners() const noexcept { return partners_.data(); }
+  [[nodiscard]] const std::int32_t* offsets() const noexcept { return offsets_.data(); }
+  [[nodiscard]] const std::int32_t* transpose_offsets() const noexcept { return t_offsets_.data(); }
+  [[nodiscard]] const std::int32_t* transpose_entries() const noexcept { return t_entries_.data(); }
+  [[nodiscard]] const CellGrid& cells() const noexcept { return cells_; }
+  [[nodiscard]] const double* build_positions() const noexcept { return x_build_.data(); }
+  [[nodiscard]] const MinimumImage& image() const noexcept { return image_; }
+
+  /// Entry of pair (i, j), i < j, or -1 (binary search in row i).
+  [[nodiscard]] std::int32_t find(Index i, Index j) const {
+    if (i < 0 || i >= grains()) return -1;
+    const auto* b = partners_.data() + offsets_[static_cast<std::size_t>(i)];
+    const auto* e = partners_.data() + offsets_[static_cast<std::size_t>(i) + 1];
+    const auto* it = std::lower_bound(b, e, static_cast<std::int32_t>(j));
+    return (it != e && *it == j) ? static_cast<std::int32_t>(it - partners_.data()) : -1;
+  }
+
+  [[nodiscard]] std::size_t bytes() const noexcept {
+    return (offsets_.size() + partners_.size() + t_offsets_.size() + t_entries_.size()) * sizeof(std::int32_t) +
+           static_cast<std::size_t>(x_build_.size()) * sizeof(double);
+  }
+
+ private:
+  double skin_ = 0.0;
+  MinimumImage image_;
+  CellGrid cells_;
+  std::vector<std::int32_t> offsets_, partners_, t_offsets_, t_entries_;
+  Array3X x_build_;
+};
+
+}  // namespace regolith::grain

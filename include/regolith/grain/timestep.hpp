@@ -1,0 +1,85 @@
+// DEM time-step criteria (PHYSICS-NOTES E; plume-surface-dsmc-dem.txt section II B: "a
+// fraction of the time period of an undamped spring-mass system", and Table III).
+//
+// Table III of the reference lists, for 2700 kg/m^3 grains and k = 8000 kg/s^2, steps
+// that grow as d^{3/2}. Dividing each by sqrt(m/k) gives 0.1589 +- 0.0003 for five of the
+// six diameters, i.e. 1/(2 pi): the reference used dt = T0 / (2 pi)^2 = T0/39.5 with
+// T0 = 2 pi sqrt(m/k) the undamped period of one grain on the spring (equivalently
+// dt = 1/(2 pi omega0), or t_c / (2 pi^2) ~ t_c / 19.7 for the undamped grain-wall contact
+// time t_c = T0/2). The 5 mm entry (2.5e-5 s) is 5.9% above this rule (2.36e-5 s): a
+// misprint or a different rounding; tests/grain/test_timestep.cpp states it.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+
+#include "regolith/core/errors.hpp"
+#include "regolith/grain/contact.hpp"
+
+namespace regolith::grain {
+
+/// Mass of a sphere of diameter d [m] and density rho [kg/m^3].
+[[nodiscard]] inline double sphere_mass(double diameter, double density) {
+  require_positive("diameter [m]", diameter);
+  require_positive("density [kg/m^3]", density);
+  return density * std::numbers::pi / 6.0 * diameter * diameter * diameter;
+}
+
+/// Undamped period T0 = 2 pi sqrt(m/k) of a mass on a linear spring [s].
+[[nodiscard]] inline double undamped_period(double stiffness, double mass) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("mass [kg]", mass);
+  return 2.0 * std::numbers::pi * std::sqrt(mass / stiffness);
+}
+
+/// Linear spring-dashpot contact duration pi / (omega0 sqrt(1 - zeta^2)) (ends at delta = 0).
+[[nodiscard]] inline double lsd_contact_time(double stiffness, double effective_mass, double zeta) {
+  require_in_half_open("damping ratio zeta", zeta, 0.0, 1.0);
+  return 0.5 * undamped_period(stiffness, effective_mass) / std::sqrt(1.0 - zeta * zeta);
+}
+
+/// Restitution of a linear spring-dashpot contact, e = exp(-pi zeta / sqrt(1 - zeta^2)).
+[[nodiscard]] inline double lsd_restitution(double zeta) {
+  require_in_half_open("damping ratio zeta", zeta, 0.0, 1.0);
+  return std::exp(-std::numbers::pi * zeta / std::sqrt(1.0 - zeta * zeta));
+}
+
+/// Critical (largest stable) velocity-Verlet step of a linear spring-dashpot contact of
+/// stiffness k between grains of effective mass m* with restitution e.
+[[nodiscard]] inline double lsd_critical_time_step(double stiffness, double effective_mass, double restitution) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("effective mass [kg]", effective_mass);
+  require_in_range("restitution", restitution, 1e-6, 1.0);
+  return verlet_stability_limit(stiffness, effective_mass, damping_ratio_from_restitution(restitution));
+}
+
+/// Hertz contact duration of an elastic impact at normal speed v:
+/// t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5} (PHYSICS-NOTES E). The constant is
+/// 2 (delta_max/v) int_0^1 dx / sqrt(1 - x^{5/2}) = (4/5) sqrt(pi) Gamma(2/5)/Gamma(9/10) (15/16)^{2/5}.
+[[nodiscard]] inline double hertz_contact_time(double effective_mass, double effective_radius, double effective_youngs,
+                                               double speed) {
+  require_positive("effective mass [kg]", effective_mass);
+  require_positive("effective radius [m]", effective_radius);
+  require_positive("effective Young's modulus [Pa]", effective_youngs);
+  require_positive("impact speed [m/s]", speed);
+  const double c = 0.8 * std::sqrt(std::numbers::pi) * std::tgamma(0.4) / std::tgamma(0.9) * std::pow(15.0 / 16.0, 0.4);
+  return c *
+         std::pow(effective_mass * effective_mass / (effective_radius * effective_youngs * effective_youngs * speed),
+                  0.2);
+}
+
+/// Hertz maximum overlap (15 m* v^2 / (16 E* sqrt(R*)))^{2/5}.
+[[nodiscard]] inline double hertz_max_overlap(double effective_mass, double effective_radius, double effective_youngs,
+                                              double speed) {
+  return std::pow(15.0 * effective_mass * speed * speed / (16.0 * effective_youngs * std::sqrt(effective_radius)), 0.4);
+}
+
+/// The step rule behind the reference's Table III: dt = T0 / (2 pi)^2 with T0 the undamped
+/// period of one grain (diameter d, density rho) on the spring k. See the header comment.
+[[nodiscard]] inline double plume_surface_time_step(double diameter, double density = 2700.0,
+                                                    double stiffness = 8000.0) {
+  const double t0 = undamped_period(stiffness, sphere_mass(diameter, density));
+  return t0 / (4.0 * std::numbers::pi * std::numbers::pi);
+}
+
+}  // namespace regolith::grain
