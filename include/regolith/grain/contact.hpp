@@ -12,6 +12,8 @@
 // is cut back to the Coulomb limit |F_t| <= mu |F_n| when the contact slides (Cundall &
 // Strack 1979). The normal force may become tensile at the end of a damped contact: the
 // contact ends at delta = 0, which is what the closed forms of PHYSICS-NOTES E assume.
+// Friction needs compression: the Coulomb limit is mu max(F_n, 0) (LAMMPS' gran/hooke
+// takes mu |F_n|, which lets the dashpot's tension at the end of a contact add friction).
 #pragma once
 
 #include <algorithm>
@@ -147,7 +149,7 @@ struct LinearSpringDashpot {
     detail::update_tangential_history(xi, n, vt, dt);
     const double ct = p.damp_t * c.effective_mass;
     Vec3 ft = -p.kt * xi - ct * vt;
-    detail::coulomb_limit(ft, xi, vt, p.mu * std::abs(fn), p.kt, ct);
+    detail::coulomb_limit(ft, xi, vt, p.mu * std::max(fn, 0.0), p.kt, ct);
     return {fn * n + ft, ft};
   }
 
@@ -200,7 +202,7 @@ struct HertzMindlin {
     detail::update_tangential_history(xi, n, vt, dt);
     const double ct = k_damp * p.beta * std::sqrt(st * c.effective_mass);
     Vec3 ft = -st * xi - ct * vt;
-    detail::coulomb_limit(ft, xi, vt, p.mu * std::abs(fn), st, ct);
+    detail::coulomb_limit(ft, xi, vt, p.mu * std::max(fn, 0.0), st, ct);
     return {fn * n + ft, ft};
   }
 

@@ -82,14 +82,22 @@ class CellGrid {
     require_positive("cell size [m]", min_cell_size);
     for (int d = 0; d < 3; ++d) {
       const double len = dom.hi[d] - dom.lo[d];
-      n_[d] = std::max(1, static_cast<int>(std::floor(len / min_cell_size)));
-      // a very large box in a non-periodic direction: cap the grid, cells only get bigger
-      n_[d] = std::min(n_[d], 1 << 10);
-      size_[d] = len / n_[d];
-      lo_[d] = dom.lo[d];
+      n_[d] = static_cast<int>(std::clamp(std::floor(len / min_cell_size), 1.0, 1e6));
       periodic_[d] = dom.periodic[d];
       if (periodic_[d] && n_[d] < 3)
         regolith::detail::throw_invalid("periodic box length [m]", len, ">= 3 (2 R_max + skin) on each periodic axis");
+    }
+    // A box much larger than the grains' extent: coarsen (cells only get bigger) so that
+    // there are at most ~2 cells per grain.
+    const double limit = std::max(64.0, 2.0 * static_cast<double>(g.size()));
+    while (static_cast<double>(n_[0]) * n_[1] * n_[2] > limit) {
+      int& widest = n_[static_cast<std::size_t>(std::max_element(n_.begin(), n_.end()) - n_.begin())];
+      widest = std::max(3, widest / 2);
+      if (n_[0] <= 3 && n_[1] <= 3 && n_[2] <= 3) break;
+    }
+    for (int d = 0; d < 3; ++d) {
+      size_[d] = (dom.hi[d] - dom.lo[d]) / n_[d];
+      lo_[d] = dom.lo[d];
     }
     const Index n = g.size();
     cell_.resize(static_cast<std::size_t>(n));
