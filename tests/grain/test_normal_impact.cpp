@@ -61,8 +61,8 @@ TEST_CASE(
     auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
     auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
     const auto r = measure(sim, overlap, speed, v_in);
-    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005));
-    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005));
+    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005).scale(0));
+    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
   }
 }
 
@@ -89,8 +89,8 @@ TEST_CASE(
     };
     auto speed = [&](const auto& d) { return d.grains().velocity(1).x() - d.grains().velocity(0).x(); };
     const auto r = measure(sim, overlap, speed, 2.0 * v);
-    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005));
-    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005));
+    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005).scale(0));
+    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
     // momentum is conserved exactly by the half-list reaction
     CHECK(std::abs(sim.grains().velocity(0).x() + sim.grains().velocity(1).x()) < 1e-15);
   }
@@ -117,9 +117,9 @@ TEST_CASE("An elastic Hertz impact lasts the Hertz contact time and reaches the 
   auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
   auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
   const auto r = measure(sim, overlap, speed, v_in);
-  CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005));
-  CHECK(r.max_overlap == doctest::Approx(dmax).epsilon(0.005));
-  CHECK(r.restitution == doctest::Approx(1.0).epsilon(0.001));
+  CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
+  CHECK(r.max_overlap == doctest::Approx(dmax).epsilon(0.005).scale(0));
+  CHECK(r.restitution == doctest::Approx(1.0).epsilon(0.001).scale(0));
 }
 
 TEST_CASE("A damped Hertz-Mindlin impact rebounds close to the set restitution") {
@@ -140,5 +140,5 @@ TEST_CASE("A damped Hertz-Mindlin impact rebounds close to the set restitution")
   auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
   auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
   const auto r = measure(sim, overlap, speed, v_in);
-  CHECK(r.restitution == doctest::Approx(0.8).epsilon(0.02));
+  CHECK(r.restitution == doctest::Approx(0.8).epsilon(0.02).scale(0));
 }

@@ -28,21 +28,21 @@ TEST_CASE("Table III masses and time steps follow dt = T0/(2 pi)^2 of one grain 
     const double t0 = undamped_period(8000.0, table[r].m);
     num += table[r].dt * t0, den += t0 * t0;
   }
-  CHECK(num / den == doctest::Approx(1.0 / (4.0 * std::numbers::pi * std::numbers::pi)).epsilon(0.002));
+  CHECK(num / den == doctest::Approx(1.0 / (4.0 * std::numbers::pi * std::numbers::pi)).epsilon(0.002).scale(0));
   for (const auto& row : table) {
     CAPTURE(row.d);
     // masses are printed truncated to 3 figures (1.767e-4 -> 1.76e-4): within 0.5%
-    CHECK(sphere_mass(row.d, 2700.0) == doctest::Approx(row.m).epsilon(0.005));
+    CHECK(sphere_mass(row.d, 2700.0) == doctest::Approx(row.m).epsilon(0.005).scale(0));
     if (row.d == 5e-3) {
       // the 5 mm entry is 5.6% above the rule followed by the other five rows (2.36e-5 s):
       // a misprint or a different rounding in the reference
-      CHECK(plume_surface_time_step(row.d) / row.dt == doctest::Approx(0.9443).epsilon(0.002));
+      CHECK(plume_surface_time_step(row.d) / row.dt == doctest::Approx(0.9443).epsilon(0.002).scale(0));
     } else {
-      CHECK(plume_surface_time_step(row.d) == doctest::Approx(row.dt).epsilon(0.005));
+      CHECK(plume_surface_time_step(row.d) == doctest::Approx(row.dt).epsilon(0.005).scale(0));
     }
   }
   // Table II's "time step (min) 1.41e-9 s" is the 0.1 mm grain's mass copied into the step row.
-  CHECK(sphere_mass(1e-4, 2700.0) == doctest::Approx(1.41e-9).epsilon(0.005));
+  CHECK(sphere_mass(1e-4, 2700.0) == doctest::Approx(1.41e-9).epsilon(0.005).scale(0));
 }
 
 TEST_CASE(
@@ -85,7 +85,7 @@ TEST_CASE("The Dem refuses a time step above the contact law's limit with invali
   s.time_step = 0.99 * expected;
   Dem<> sim({mat}, s);
   sim.insert({.position = Vec3::Zero(), .radius = radius});
-  CHECK(sim.critical_time_step() == doctest::Approx(expected).epsilon(1e-12));
+  CHECK(sim.critical_time_step() == doctest::Approx(expected).epsilon(1e-12).scale(0));
   CHECK_THROWS_AS(sim.set_time_step(1.01 * expected), regolith::invalid_argument);
   // a lighter grain would make the current step unstable: refused, not inserted
   CHECK_THROWS_AS(sim.insert({.position = Vec3(2e-3, 0, 0), .radius = 0.5 * radius}), regolith::invalid_argument);
@@ -134,5 +134,6 @@ TEST_CASE("The stiffest contact of the suite stays bounded for 1e6 steps at 0.95
   CHECK(worst < 1e-2 * scale);
   // it rolled: x = (1/2)(5/7) g sin(tilt) t^2 (rigid rolling, exact for no slip)
   const double t = sim.time();
-  CHECK(sim.grains().position(0).x() == doctest::Approx(0.5 * 5.0 / 7.0 * g * std::sin(tilt) * t * t).epsilon(1e-3));
+  CHECK(sim.grains().position(0).x() ==
+        doctest::Approx(0.5 * 5.0 / 7.0 * g * std::sin(tilt) * t * t).epsilon(1e-3).scale(0));
 }
