@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <array>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -50,7 +51,8 @@ class Dem {
   using History = typename Law::History;
   using Params = typename Law::Params;
 
-  Dem(std::vector<Material> materials, DemSettings settings, Law law = {}, Integ integrator = {}, Forces... forces)
+  /// Materials (indexed by GrainInit::material and Wall::material), settings, and the policies.
+  Dem(std::vector<Material> materials, DemSettings settings, Law law, Integ integrator, Forces... forces)
       : materials_(std::move(materials)),
         settings_(settings),
         law_(law),
@@ -71,6 +73,11 @@ class Dem {
     min_radius_.assign(nm, std::numeric_limits<double>::infinity());
     set_time_step(settings_.time_step);
   }
+
+  /// Default-constructed policies (or a configured law).
+  Dem(std::vector<Material> materials, DemSettings settings,
+      Law law = {}) requires(std::default_initializable<Forces>&&...)
+      : Dem(std::move(materials), settings, law, Integ{}, Forces{}...) {}
 
   // ---- set-up -------------------------------------------------------------------------
 
