@@ -26,6 +26,12 @@
 #include "regolith/core/errors.hpp"
 #include "regolith/grain/material.hpp"
 
+#if defined(__GNUC__)
+#define REGOLITH_GRAIN_INLINE [[gnu::always_inline]] inline
+#else
+#define REGOLITH_GRAIN_INLINE inline
+#endif
+
 namespace regolith::grain {
 
 /// Geometry and kinematics of one contact.
@@ -53,7 +59,7 @@ struct ContactForce {
 namespace detail {
 // Turns the stored tangential displacement into the current tangent plane, keeping its
 // length (the contact frame rotates with the pair), then adds this step's slip.
-inline void update_tangential_history(Vec3& xi, const Vec3& n, const Vec3& vt, double dt) noexcept {
+REGOLITH_GRAIN_INLINE void update_tangential_history(Vec3& xi, const Vec3& n, const Vec3& vt, double dt) noexcept {
   const double xn = xi.dot(n);
   if (xn != 0.0) {
     const double before = xi.squaredNorm();
@@ -66,7 +72,8 @@ inline void update_tangential_history(Vec3& xi, const Vec3& n, const Vec3& vt, d
 
 // Coulomb cut-off: if the trial force exceeds mu |F_n| the contact slides at the limit and
 // the spring is shortened to match (so that unloading starts from the sliding force).
-inline void coulomb_limit(Vec3& ft, Vec3& xi, const Vec3& vt, double limit, double kt, double ct) noexcept {
+REGOLITH_GRAIN_INLINE void coulomb_limit(Vec3& ft, Vec3& xi, const Vec3& vt, double limit, double kt,
+                                         double ct) noexcept {
   const double f2 = ft.squaredNorm();
   if (f2 > limit * limit) {
     ft *= limit / std::sqrt(f2);
@@ -139,7 +146,8 @@ struct LinearSpringDashpot {
             zeta};
   }
 
-  [[nodiscard]] ContactForce force(const Params& p, const ContactState& c, History& xi, double dt) const noexcept {
+  [[nodiscard]] REGOLITH_GRAIN_INLINE ContactForce force(const Params& p, const ContactState& c, History& xi,
+                                                         double dt) const noexcept {
     const Vec3& n = c.normal;
     const double vn = c.relative_velocity.dot(n);
     const double cn =
@@ -191,7 +199,8 @@ struct HertzMindlin {
     return {pp.effective_youngs, pp.effective_shear, pp.friction, damping_ratio_from_restitution(pp.restitution)};
   }
 
-  [[nodiscard]] ContactForce force(const Params& p, const ContactState& c, History& xi, double dt) const noexcept {
+  [[nodiscard]] REGOLITH_GRAIN_INLINE ContactForce force(const Params& p, const ContactState& c, History& xi,
+                                                         double dt) const noexcept {
     constexpr double k_damp = 1.8257418583505538;  // 2 sqrt(5/6)
     const Vec3& n = c.normal;
     const double root = std::sqrt(c.effective_radius * c.overlap);

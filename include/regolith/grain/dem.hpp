@@ -207,12 +207,15 @@ class Dem {
   // ---- state and diagnostics -------------------------------------------------------------
 
   [[nodiscard]] const Grains& grains() const noexcept { return grains_; }
-  /// Mutable store for setting positions and velocities. Grains appended here are picked
-  /// up at the next step; remove grains only through remove_if.
-  [[nodiscard]] Grains& grains() noexcept {
+  /// Mutable store for setting positions and velocities between steps. Grains appended
+  /// here are picked up at the next step (remove grains only through remove_if); moved
+  /// grains are caught by the skin check. Call invalidate() after changing positions or
+  /// velocities wholesale so that the next step re-evaluates forces first.
+  [[nodiscard]] Grains& grains() noexcept { return grains_; }
+  /// Forces a list rebuild and a force evaluation before the next step.
+  void invalidate() noexcept {
     forces_valid_ = false;
     list_dirty_ = true;
-    return grains_;
   }
   [[nodiscard]] const std::vector<Wall>& walls() const noexcept { return walls_; }
   [[nodiscard]] const std::vector<Material>& materials() const noexcept { return materials_; }
@@ -517,7 +520,7 @@ class Dem {
       list_ = std::move(fresh);
       history_.swap(hist);
       active_.swap(active);
-      reactions_.resize(static_cast<std::size_t>(entries));
+      reactions_.assign(static_cast<std::size_t>(entries), Reaction{Vec3::Zero(), Vec3::Zero()});
       for (Index i = 0; i < n; ++i) listed_index_[static_cast<std::size_t>(i)] = i;
       list_dirty_ = false;
       ++rebuilds_;
@@ -606,9 +609,10 @@ class Dem {
             const double rj = rad[j], rs = ri + rj;
             std::uint8_t& act = active_[static_cast<std::size_t>(k)];
             if (r2 >= rs * rs) {
-              if (act) {
+              if (act) {  // contact ended: clear its history and its reaction once
                 act = 0;
                 if constexpr (Commit) history_[static_cast<std::size_t>(k)] = zero_history();
+                reactions_[static_cast<std::size_t>(k)] = {Vec3::Zero(), Vec3::Zero()};
               }
               continue;
             }
@@ -673,11 +677,11 @@ class Dem {
       for (Index j = b; j < e; ++j) {
         if constexpr (Law::enabled) {
           Vec3 fj(f[3 * j], f[3 * j + 1], f[3 * j + 2]), tj(tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]);
+          // inactive entries hold zero reactions: sum without branching
           for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
-            const auto k = static_cast<std::size_t>(tent[m]);
-            if (!active_[k]) continue;
-            fj += reactions_[k].force;
-            tj += reactions_[k].torque;
+            const Reaction& re = reactions_[static_cast<std::size_t>(tent[m])];
+            fj += re.force;
+            tj += re.torque;
           }
           for (int d = 0; d < 3; ++d) f[3 * j + d] = fj[d], tq[3 * j + d] = tj[d];
         }

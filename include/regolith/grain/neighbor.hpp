@@ -68,10 +68,17 @@ struct MinimumImage {
   explicit MinimumImage(const Domain& dom) : periodic(dom.periodic), any(dom.any_periodic()) {
     for (int d = 0; d < 3; ++d) length[d] = dom.hi[d] - dom.lo[d], inv_length[d] = 1.0 / length[d];
   }
+  /// Valid for |dx| < 1.5 L: positions are wrapped at each list build and move less than
+  /// the skin between builds. (Branches, not nearbyint: that is a libm call without SSE4.1.)
   void apply(double* dx) const noexcept {
     if (!any) return;
-    for (int d = 0; d < 3; ++d)
-      if (periodic[d]) dx[d] -= length[d] * std::nearbyint(dx[d] * inv_length[d]);
+    for (int d = 0; d < 3; ++d) {
+      if (!periodic[d]) continue;
+      if (dx[d] > 0.5 * length[d])
+        dx[d] -= length[d];
+      else if (dx[d] < -0.5 * length[d])
+        dx[d] += length[d];
+    }
   }
 };
 
