@@ -7,7 +7,7 @@
 // equivalent one: 912 frozen base grains on a 38 x 24 grid with random heights (a rough
 // base), and 31,088 flowing grains on a body-centred lattice stretched to fit the periodic
 // box with nearest neighbours at exactly one diameter (8 touching neighbours, the next
-// shell beyond the 1.1 cut-off), then a warm-up of 2000 steps under gravity so that the
+// shell beyond the 1.1 cut-off), then a warm-up of 1000 steps under gravity so that the
 // contacts carry load and the packing starts to shear. The 256,000-grain case replicates the
 // box 4 x 2 in x and y.
 #include <benchmark/benchmark.h>
@@ -65,7 +65,7 @@ std::unique_ptr<Chute> make_chute(const ChuteSpec& spec) {
         for (int b = 0; b < 2 && placed < spec.flowing; ++b, ++placed)
           sim->insert(
               {.position = Vec3((i + 0.5 * b) * ax, (j + 0.5 * b) * ay, 1.9 + (k + 0.5 * b) * az), .radius = r});
-  sim->run(2000);
+  sim->run(1000);
   return sim;
 }
 
