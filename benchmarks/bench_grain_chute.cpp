@@ -9,7 +9,9 @@
 // box with nearest neighbours at exactly one diameter (8 touching neighbours, the next
 // shell beyond the 1.1 cut-off), then a warm-up of 1000 steps under gravity so that the
 // contacts carry load and the packing starts to shear. The 256,000-grain case replicates the
-// box 4 x 2 in x and y.
+// box 4 x 2 in x and y. How this differs from LAMMPS' data file: ours is a sliding, dilating
+// lattice block 1000-1300 steps after release, not a developed flow; list entries per grain
+// (3.8) match LAMMPS' 3.6 neighbours per atom, contacts per grain are reported.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -105,5 +107,7 @@ void BM_chute_256k_Large(benchmark::State& state) { run_chute(state, replicated)
 }  // namespace
 
 BENCHMARK(BM_chute_2k)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_chute_32k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_chute_256k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+// A fixed number of steps after the same warm-up, so that both sizes are timed in the same
+// state of the (still developing) flow.
+BENCHMARK(BM_chute_32k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(300);
+BENCHMARK(BM_chute_256k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(300);

@@ -46,7 +46,8 @@ void BM_gas_step(benchmark::State& state) {
   for (std::uint32_t k = 0; k < 4096; ++k) {
     Rng rng(4, 0, k);
     const Vec3 cell(k % 16, (k / 16) % 16, k / 256);
-    sim.insert({.position = (cell.array() + 0.5).matrix() * (0.03 / 16), .velocity = 0.1 * rng.isotropic(), .radius = 0.5e-3});
+    sim.insert(
+        {.position = (cell.array() + 0.5).matrix() * (0.03 / 16), .velocity = 0.1 * rng.isotropic(), .radius = 0.5e-3});
   }
   sim.step();
   for (auto _ : state) sim.step();

@@ -16,7 +16,8 @@ void BM_verlet_build(benchmark::State& state) {
   g.reserve(n);
   for (std::uint32_t k = 0; k < n; ++k) {
     Rng rng(8, 0, k);
-    g.add({.position = Vec3(rng.uniform(0, box), rng.uniform(0, box), rng.uniform(0, box)), .radius = rng.uniform(0.8, 1.0) * r},
+    g.add({.position = Vec3(rng.uniform(0, box), rng.uniform(0, box), rng.uniform(0, box)),
+           .radius = rng.uniform(0.8, 1.0) * r},
           2700.0);
   }
   const Domain dom{Vec3::Zero(), Vec3::Constant(box), {true, true, true}};
@@ -31,4 +32,9 @@ void BM_verlet_build(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_verlet_build)->Args({4096, 1})->Args({4096, 2})->UseRealTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_verlet_build)->Name("BM_verlet_build_Large")->Args({262144, 1})->Args({262144, 2})->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_verlet_build)
+    ->Name("BM_verlet_build_Large")
+    ->Args({262144, 1})
+    ->Args({262144, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);

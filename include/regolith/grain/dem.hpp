@@ -574,6 +574,7 @@ class Dem {
     [[maybe_unused]] const std::int32_t* offsets = list_.offsets();
     [[maybe_unused]] const std::int32_t* partners = list_.partners();
     [[maybe_unused]] const MinimumImage image = list_.image();
+    [[maybe_unused]] const std::int32_t* slots = list_.transpose_slots();
     detail::parallel_chunks(n, [&](Index b, Index e, int t) {
       OverlapFault fault;
       for (Index i = b; i < e; ++i) {
@@ -612,7 +613,7 @@ class Dem {
               if (act) {  // contact ended: clear its history and its reaction once
                 act = 0;
                 if constexpr (Commit) history_[static_cast<std::size_t>(k)] = zero_history();
-                reactions_[static_cast<std::size_t>(k)] = {Vec3::Zero(), Vec3::Zero()};
+                reactions_[static_cast<std::size_t>(slots[k])] = {Vec3::Zero(), Vec3::Zero()};
               }
               continue;
             }
@@ -634,7 +635,7 @@ class Dem {
             const Vec3 nxt = c.normal.cross(cf.tangential);
             fi += cf.force;
             ti -= ri * nxt;
-            Reaction& re = reactions_[static_cast<std::size_t>(k)];
+            Reaction& re = reactions_[static_cast<std::size_t>(slots[k])];
             re.force = -cf.force;
             re.torque = -rj * nxt;
           }
@@ -668,7 +669,6 @@ class Dem {
     double* f = grains_.f_data();
     double* tq = grains_.t_data();
     [[maybe_unused]] const std::int32_t* toff = list_.transpose_offsets();
-    [[maybe_unused]] const std::int32_t* tent = list_.transpose_entries();
     const Kinematics kin = kinematics();
     const double dt = settings_.time_step;
     constexpr bool heats = (HeatSource<Forces> || ...);
@@ -679,7 +679,7 @@ class Dem {
           Vec3 fj(f[3 * j], f[3 * j + 1], f[3 * j + 2]), tj(tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]);
           // inactive entries hold zero reactions: sum without branching
           for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
-            const Reaction& re = reactions_[static_cast<std::size_t>(tent[m])];
+            const Reaction& re = reactions_[static_cast<std::size_t>(m)];  // stored in transposed order
             fj += re.force;
             tj += re.torque;
           }

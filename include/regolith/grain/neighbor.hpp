@@ -140,7 +140,7 @@ class CellGrid {
   /// Grains in cell order (a cell's members contiguous).
   [[nodiscard]] const std::vector<std::int32_t>& members() const { return members_; }
 
-  /// The distinct cells adjacent to (and including) cell c.
+  /// The distinct cells adjacent to (and including) cell c, in a fixed order.
   int neighbours(std::int32_t c, std::array<std::int32_t, 27>& out) const {
     const int cx = c % n_[0], cy = (c / n_[0]) % n_[1], cz = c / (n_[0] * n_[1]);
     int count = 0;
@@ -158,8 +158,8 @@ class CellGrid {
           if (ok)
             out[static_cast<std::size_t>(count++)] = static_cast<std::int32_t>((k[2] * n_[1] + k[1]) * n_[0] + k[0]);
         }
-    std::sort(out.begin(), out.begin() + count);
-    return static_cast<int>(std::unique(out.begin(), out.begin() + count) - out.begin());
+    // distinct by construction: periodic axes have >= 3 cells, others skip the outside
+    return count;
   }
   [[nodiscard]] std::int32_t begin(std::int32_t c) const { return start_[static_cast<std::size_t>(c)]; }
   [[nodiscard]] std::int32_t end(std::int32_t c) const { return start_[static_cast<std::size_t>(c) + 1]; }
@@ -188,6 +188,7 @@ class VerletList {
     if (n == 0) {
       t_offsets_.assign(1, 0);
       t_entries_.clear();
+      t_slot_.clear();
       return;
     }
     cells_.build(g, dom, 2.0 * r_max + skin);
@@ -237,10 +238,13 @@ class VerletList {
     for (Index i = 0; i < n; ++i)
       t_offsets_[static_cast<std::size_t>(i) + 1] += t_offsets_[static_cast<std::size_t>(i)];
     t_entries_.resize(partners_.size());
+    t_slot_.resize(partners_.size());
     std::vector<std::int32_t> fill(t_offsets_.begin(), t_offsets_.end() - 1);
-    for (std::size_t k = 0; k < partners_.size(); ++k)
-      t_entries_[static_cast<std::size_t>(fill[static_cast<std::size_t>(partners_[k])]++)] =
-          static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < partners_.size(); ++k) {
+      const std::int32_t m = fill[static_cast<std::size_t>(partners_[k])]++;
+      t_entries_[static_cast<std::size_t>(m)] = static_cast<std::int32_t>(k);
+      t_slot_[k] = m;
+    }
   }
 
   /// True when some grain moved more than half the skin since the build (or the store
@@ -276,6 +280,9 @@ class VerletList {
   [[nodiscard]] const std::int32_t* offsets() const noexcept { return offsets_.data(); }
   [[nodiscard]] const std::int32_t* transpose_offsets() const noexcept { return t_offsets_.data(); }
   [[nodiscard]] const std::int32_t* transpose_entries() const noexcept { return t_entries_.data(); }
+  /// Position of entry k in the transposed order (so reactions can be stored where the
+  /// gather reads them sequentially).
+  [[nodiscard]] const std::int32_t* transpose_slots() const noexcept { return t_slot_.data(); }
   [[nodiscard]] const CellGrid& cells() const noexcept { return cells_; }
   [[nodiscard]] const double* build_positions() const noexcept { return x_build_.data(); }
   [[nodiscard]] const MinimumImage& image() const noexcept { return image_; }
@@ -290,7 +297,8 @@ class VerletList {
   }
 
   [[nodiscard]] std::size_t bytes() const noexcept {
-    return (offsets_.size() + partners_.size() + t_offsets_.size() + t_entries_.size()) * sizeof(std::int32_t) +
+    return (offsets_.size() + partners_.size() + t_offsets_.size() + t_entries_.size() + t_slot_.size()) *
+               sizeof(std::int32_t) +
            static_cast<std::size_t>(x_build_.size()) * sizeof(double);
   }
 
@@ -298,7 +306,7 @@ class VerletList {
   double skin_ = 0.0;
   MinimumImage image_;
   CellGrid cells_;
-  std::vector<std::int32_t> offsets_, partners_, t_offsets_, t_entries_;
+  std::vector<std::int32_t> offsets_, partners_, t_offsets_, t_entries_, t_slot_;
   Array3X x_build_;
 };
 
