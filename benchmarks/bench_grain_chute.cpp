@@ -7,11 +7,12 @@
 // equivalent one: 912 frozen base grains on a 38 x 24 grid with random heights (a rough
 // base), and 31,088 flowing grains on a body-centred lattice stretched to fit the periodic
 // box with nearest neighbours at exactly one diameter (8 touching neighbours, the next
-// shell beyond the 1.1 cut-off), then a warm-up of 1000 steps under gravity so that the
-// contacts carry load and the packing starts to shear. The 256,000-grain case replicates the
-// box 4 x 2 in x and y. How this differs from LAMMPS' data file: ours is a sliding, dilating
-// lattice block 1000-1300 steps after release, not a developed flow; list entries per grain
-// (3.8) match LAMMPS' 3.6 neighbours per atom, contacts per grain are reported.
+// shell beyond the 1.1 cut-off), settled for 1000 steps under vertical gravity so that the
+// contacts carry load, then timed with gravity tilted 26 degrees, when the packing starts
+// to slide over the base. The 256,000-grain case replicates the box 4 x 2 in x and y.
+// How this differs from LAMMPS' data file: ours is a loaded lattice block just released,
+// not a developed flow, so it has more touching pairs (reported as contacts_per_grain);
+// the list entries per grain (3.8) match LAMMPS' 3.6 neighbours per atom.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -52,7 +53,8 @@ std::unique_ptr<Chute> make_chute(const ChuteSpec& spec) {
   const double r = 0.5;
   for (int j = 0; j < spec.base_ny; ++j)
     for (int i = 0; i < spec.base_nx; ++i) {
-      Rng rng(1, 0, static_cast<std::uint32_t>(j * spec.base_nx + i));
+      // the 32k base pattern (38 x 24) repeats, so the 256k case is an exact replica
+      Rng rng(1, 0, static_cast<std::uint32_t>((j % 24) * 38 + i % 38));
       sim->insert({.position = Vec3((i + 0.5) * spec.lx / spec.base_nx, (j + 0.5) * spec.ly / spec.base_ny,
                                     0.5 + 0.4 * rng.uniform()),
                    .radius = r,
@@ -67,7 +69,10 @@ std::unique_ptr<Chute> make_chute(const ChuteSpec& spec) {
         for (int b = 0; b < 2 && placed < spec.flowing; ++b, ++placed)
           sim->insert(
               {.position = Vec3((i + 0.5 * b) * ax, (j + 0.5 * b) * ay, 1.9 + (k + 0.5 * b) * az), .radius = r});
+  // settle under vertical gravity (every lattice contact takes load), then tilt the chute
+  sim->force<Gravity>().acceleration = Vec3(0.0, 0.0, -1.0);
   sim->run(1000);
+  sim->force<Gravity>().acceleration = Vec3(std::sin(tilt), 0.0, -std::cos(tilt));
   return sim;
 }
 
