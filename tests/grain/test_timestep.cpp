@@ -124,14 +124,16 @@ TEST_CASE("The stiffest contact of the suite stays bounded for 1e6 steps at 0.95
     return sim.kinetic_energy() + sim.contact_energy() + pe;
   };
   const double e0 = energy();
-  const double scale = m * g * radius;  // energy scale of the oscillations
+  // energy of the initial normal oscillation (amplitude half the static overlap); near the
+  // limit velocity Verlet's measured energy swings by up to 1/(1 - (omega dt/2)^2) ~ 10x it
+  const double scale = 0.5 * mat.normal_stiffness * 0.25 * static_overlap * static_overlap;
   double worst = 0.0;
   for (int s2 = 0; s2 < 1000; ++s2) {
     sim.run(1000);
     worst = std::max(worst, std::abs(energy() - e0));
     REQUIRE(sim.grains().position(0).z() < radius);  // never lifts off
   }
-  CHECK(worst < 1e-2 * scale);
+  CHECK(worst < 20.0 * scale);
   // it rolled: x = (1/2)(5/7) g sin(tilt) t^2 (rigid rolling, exact for no slip)
   const double t = sim.time();
   CHECK(sim.grains().position(0).x() ==
