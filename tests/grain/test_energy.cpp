@@ -2,6 +2,8 @@
 // convergence under velocity Verlet), and Haff's cooling law for inelastic grains.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -156,6 +158,6 @@ TEST_CASE("An inelastic granular gas cools by Haff's law T0 / (1 + t/tau)^2") {
   MESSAGE("Haff tau: theory " << tau << " s, fitted " << tau_fit << " s; T(tau/2)/T0 = " << temperature_ratio());
   // ~1e4 collisions sampled: statistical error ~1.5%; 5% allows 3 sigma plus the soft-sphere
   // and velocity-distribution (a2) corrections of order 1%.
-  CHECK(tau_fit == doctest::Approx(tau).epsilon(0.05).scale(0));
-  CHECK(temperature_ratio() == doctest::Approx(1.0 / 2.25).epsilon(0.05).scale(0));
+  CHECK(tau_fit == regolith::test::rel(tau, 0.05));
+  CHECK(temperature_ratio() == regolith::test::rel(1.0 / 2.25, 0.05));
 }

@@ -4,6 +4,8 @@
 // and Hertz' delta_max and t_c for an elastic impact.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <regolith/grain.hpp>
@@ -61,8 +63,8 @@ TEST_CASE(
     auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
     auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
     const auto r = measure(sim, overlap, speed, v_in);
-    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005).scale(0));
-    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
+    CHECK(r.restitution == regolith::test::rel(e, 0.005));
+    CHECK(r.contact_time == regolith::test::rel(tc, 0.005));
   }
 }
 
@@ -89,8 +91,8 @@ TEST_CASE(
     };
     auto speed = [&](const auto& d) { return d.grains().velocity(1).x() - d.grains().velocity(0).x(); };
     const auto r = measure(sim, overlap, speed, 2.0 * v);
-    CHECK(r.restitution == doctest::Approx(e).epsilon(0.005).scale(0));
-    CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
+    CHECK(r.restitution == regolith::test::rel(e, 0.005));
+    CHECK(r.contact_time == regolith::test::rel(tc, 0.005));
     // momentum is conserved exactly by the half-list reaction
     CHECK(std::abs(sim.grains().velocity(0).x() + sim.grains().velocity(1).x()) < 1e-15);
   }
@@ -117,9 +119,9 @@ TEST_CASE("An elastic Hertz impact lasts the Hertz contact time and reaches the 
   auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
   auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
   const auto r = measure(sim, overlap, speed, v_in);
-  CHECK(r.contact_time == doctest::Approx(tc).epsilon(0.005).scale(0));
-  CHECK(r.max_overlap == doctest::Approx(dmax).epsilon(0.005).scale(0));
-  CHECK(r.restitution == doctest::Approx(1.0).epsilon(0.001).scale(0));
+  CHECK(r.contact_time == regolith::test::rel(tc, 0.005));
+  CHECK(r.max_overlap == regolith::test::rel(dmax, 0.005));
+  CHECK(r.restitution == regolith::test::rel(1.0, 0.001));
 }
 
 TEST_CASE("A damped Hertz-Mindlin impact rebounds close to the set restitution") {
@@ -140,5 +142,5 @@ TEST_CASE("A damped Hertz-Mindlin impact rebounds close to the set restitution")
   auto overlap = [&](const auto& d) { return radius - d.grains().position(0).z(); };
   auto speed = [&](const auto& d) { return d.grains().velocity(0).z(); };
   const auto r = measure(sim, overlap, speed, v_in);
-  CHECK(r.restitution == doctest::Approx(0.8).epsilon(0.02).scale(0));
+  CHECK(r.restitution == regolith::test::rel(0.8, 0.02));
 }

@@ -11,6 +11,8 @@
 //   chi = (7/2) mu (1+e) V_n / (R omega_0) <= 1; its contact-point slip drops by (7/2) mu (1+e) V_n.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <regolith/grain.hpp>
@@ -59,10 +61,10 @@ TEST_CASE("Oblique impacts follow the sliding and sticking regimes of impulse th
       CAPTURE(tan_theta);
       const double vt = vn * tan_theta;
       const auto r = impact(mat, radius, Vec3(vt, 0, -vn), Vec3::Zero());
-      CHECK(r.v.z() / vn == doctest::Approx(e).epsilon(0.005).scale(0));
-      CHECK(r.v.x() / vt == doctest::Approx(1.0 - mat.friction * (1.0 + e) / tan_theta).epsilon(0.005).scale(0));
+      CHECK(r.v.z() / vn == regolith::test::rel(e, 0.005));
+      CHECK(r.v.x() / vt == regolith::test::rel(1.0 - mat.friction * (1.0 + e) / tan_theta, 0.005));
       // sliding to +x: friction along -x at the contact point -R z spins the sphere about +y
-      CHECK(r.w.y() * radius == doctest::Approx(2.5 * mat.friction * (1.0 + e) * vn).epsilon(0.005).scale(0));
+      CHECK(r.w.y() * radius == regolith::test::rel(2.5 * mat.friction * (1.0 + e) * vn, 0.005));
     }
   }
   mat.restitution = 1.0;
@@ -71,8 +73,8 @@ TEST_CASE("Oblique impacts follow the sliding and sticking regimes of impulse th
     const double t = tan_theta * 3.5 * mat.friction;  // below the sticking bound (7/2) mu
     const double vt = vn * t;
     const auto r = impact(mat, radius, Vec3(vt, 0, -vn), Vec3::Zero());
-    CHECK(r.v.x() / vt == doctest::Approx(3.0 / 7.0).epsilon(0.005).scale(0));
-    CHECK(r.w.y() * radius == doctest::Approx(10.0 / 7.0 * vt).epsilon(0.005).scale(0));
+    CHECK(r.v.x() / vt == regolith::test::rel(3.0 / 7.0, 0.005));
+    CHECK(r.w.y() * radius == regolith::test::rel(10.0 / 7.0 * vt, 0.005));
   }
 }
 
@@ -88,7 +90,7 @@ TEST_CASE("A spinning sphere dropped on a plane loses (7/2) mu (1+e) V_n of cont
     const auto r = impact(mat, radius, Vec3(0, 0, -vn), Vec3(0, omega0, 0));
     // contact-point slip u = v_x - R w_y (contact point at -R z)
     const double u0 = -radius * omega0, u1 = r.v.x() - radius * r.w.y();
-    CHECK((u1 - u0) == doctest::Approx(3.5 * mat.friction * (1.0 + mat.restitution) * vn).epsilon(0.005).scale(0));
+    CHECK((u1 - u0) == regolith::test::rel(3.5 * mat.friction * (1.0 + mat.restitution) * vn, 0.005));
   }
 }
 
@@ -120,8 +122,8 @@ TEST_CASE("A sphere launched sliding on a rough plane rolls at 5/7 of its speed 
     }
     prev_slip = slip;
   }
-  CHECK(t_cross == doctest::Approx(t_roll).epsilon(0.005).scale(0));
-  CHECK(v_cross == doctest::Approx(v_roll).epsilon(0.005).scale(0));
+  CHECK(t_cross == regolith::test::rel(t_roll, 0.005));
+  CHECK(v_cross == regolith::test::rel(v_roll, 0.005));
   // rolling persists (elastic tangential spring, no rolling resistance)
-  CHECK(sim.grains().velocity(0).x() == doctest::Approx(v_roll).epsilon(0.005).scale(0));
+  CHECK(sim.grains().velocity(0).x() == regolith::test::rel(v_roll, 0.005));
 }

@@ -2,6 +2,8 @@
 // PHYSICS-NOTES E, and the refusal of unstable steps.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -28,21 +30,21 @@ TEST_CASE("Table III masses and time steps follow dt = T0/(2 pi)^2 of one grain 
     const double t0 = undamped_period(8000.0, table[r].m);
     num += table[r].dt * t0, den += t0 * t0;
   }
-  CHECK(num / den == doctest::Approx(1.0 / (4.0 * std::numbers::pi * std::numbers::pi)).epsilon(0.002).scale(0));
+  CHECK(num / den == regolith::test::rel(1.0 / (4.0 * std::numbers::pi * std::numbers::pi), 0.002));
   for (const auto& row : table) {
     CAPTURE(row.d);
     // masses are printed truncated to 3 figures (1.767e-4 -> 1.76e-4): within 0.5%
-    CHECK(sphere_mass(row.d, 2700.0) == doctest::Approx(row.m).epsilon(0.005).scale(0));
+    CHECK(sphere_mass(row.d, 2700.0) == regolith::test::rel(row.m, 0.005));
     if (row.d == 5e-3) {
       // the 5 mm entry is 5.6% above the rule followed by the other five rows (2.36e-5 s):
       // a misprint or a different rounding in the reference
-      CHECK(plume_surface_time_step(row.d) / row.dt == doctest::Approx(0.9443).epsilon(0.002).scale(0));
+      CHECK(plume_surface_time_step(row.d) / row.dt == regolith::test::rel(0.9443, 0.002));
     } else {
-      CHECK(plume_surface_time_step(row.d) == doctest::Approx(row.dt).epsilon(0.005).scale(0));
+      CHECK(plume_surface_time_step(row.d) == regolith::test::rel(row.dt, 0.005));
     }
   }
   // Table II's "time step (min) 1.41e-9 s" is the 0.1 mm grain's mass copied into the step row.
-  CHECK(sphere_mass(1e-4, 2700.0) == doctest::Approx(1.41e-9).epsilon(0.005).scale(0));
+  CHECK(sphere_mass(1e-4, 2700.0) == regolith::test::rel(1.41e-9, 0.005));
 }
 
 TEST_CASE(
@@ -52,7 +54,7 @@ TEST_CASE(
     CAPTURE(zeta);
     const double k = 1.0, m = 1.0;
     const double limit = verlet_stability_limit(k, m, zeta);
-    CHECK(limit == doctest::Approx(2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta)));
+    CHECK(limit == regolith::test::rel(2.0 * (std::sqrt(1.0 + zeta * zeta) - zeta), 1e-12));
     for (const double factor : {0.98, 1.02}) {
       double x[3] = {1, 0, 0}, v[3] = {0, 0, 0}, w[3] = {0, 0, 0}, f[3] = {-k * x[0], 0, 0}, t[3] = {0, 0, 0};
       const double im = 1.0 / m, ii = 0.0;
@@ -85,7 +87,7 @@ TEST_CASE("The Dem refuses a time step above the contact law's limit with invali
   s.time_step = 0.99 * expected;
   Dem<> sim({mat}, s);
   sim.insert({.position = Vec3::Zero(), .radius = radius});
-  CHECK(sim.critical_time_step() == doctest::Approx(expected).epsilon(1e-12).scale(0));
+  CHECK(sim.critical_time_step() == regolith::test::rel(expected, 1e-12));
   CHECK_THROWS_AS(sim.set_time_step(1.01 * expected), regolith::invalid_argument);
   // a lighter grain would make the current step unstable: refused, not inserted
   CHECK_THROWS_AS(sim.insert({.position = Vec3(2e-3, 0, 0), .radius = 0.5 * radius}), regolith::invalid_argument);
@@ -136,6 +138,5 @@ TEST_CASE("The stiffest contact of the suite stays bounded for 1e6 steps at 0.95
   CHECK(worst < 20.0 * scale);
   // it rolled: x = (1/2)(5/7) g sin(tilt) t^2 (rigid rolling, exact for no slip)
   const double t = sim.time();
-  CHECK(sim.grains().position(0).x() ==
-        doctest::Approx(0.5 * 5.0 / 7.0 * g * std::sin(tilt) * t * t).epsilon(1e-3).scale(0));
+  CHECK(sim.grains().position(0).x() == regolith::test::rel(0.5 * 5.0 / 7.0 * g * std::sin(tilt) * t * t, 1e-3));
 }

@@ -1,6 +1,8 @@
 // Walls, outlets, the external-force hook and run-time failures.
 #include <doctest/doctest.h>
 
+#include "regolith_test.hpp"
+
 #include <cmath>
 #include <regolith/grain.hpp>
 #include <string>
@@ -51,7 +53,7 @@ TEST_CASE("Outlets remove the grains that cross them, count them and hand over t
     CHECK(d.wall == outlet);
     CHECK(d.position.x() >= 0.01);
     CHECK(d.radius == r);
-    CHECK(d.velocity.x() == doctest::Approx(1.0 + static_cast<double>(d.id)).epsilon(1e-12).scale(0));
+    CHECK(d.velocity.x() == regolith::test::rel(1.0 + static_cast<double>(d.id), 1e-12));
     // crossing time = 0.01 m / v, within one step
     CHECK(std::abs(d.time - 0.01 / d.velocity.x()) <= 1.01e-6);
   }
@@ -76,11 +78,10 @@ TEST_CASE("The field hook applies a per-grain force and heat rate that follow th
   sim.run(1000);
   const double t = sim.time();
   const double m0 = sim.grains().mass(0), m1 = sim.grains().mass(1);
-  CHECK(sim.grains().position(0).x() == doctest::Approx(0.5 * 1e-6 / m0 * t * t).epsilon(1e-10).scale(0));
-  CHECK(sim.grains().position(1).y() == doctest::Approx(0.5 * 2e-6 / m1 * t * t).epsilon(1e-10).scale(0));
+  CHECK(sim.grains().position(0).x() == regolith::test::rel(0.5 * 1e-6 / m0 * t * t, 1e-10));
+  CHECK(sim.grains().position(1).y() == regolith::test::rel(0.5 * 2e-6 / m1 * t * t, 1e-10));
   // (the rise is 4e-6 of T0: round-off in T0 + dT limits the comparison to ~1e-8)
-  CHECK(sim.grains().temperature(0) - T0 ==
-        doctest::Approx(1e-4 * t / (m0 * mat.specific_heat)).epsilon(1e-6).scale(0));
+  CHECK(sim.grains().temperature(0) - T0 == regolith::test::rel(1e-4 * t / (m0 * mat.specific_heat), 1e-6));
   CHECK(sim.grains().temperature(1) == T0);
 }
 
@@ -101,7 +102,7 @@ TEST_CASE("An overlap beyond the set fraction of the radius throws numerical_err
     CHECK(what.find("id 2") != std::string::npos);
     const auto at = what.find("overlap / radius = ");
     REQUIRE(at != std::string::npos);
-    CHECK(std::stod(what.substr(at + 19)) == doctest::Approx(0.3).epsilon(1e-9).scale(0));
+    CHECK(std::stod(what.substr(at + 19)) == regolith::test::rel(0.3, 1e-9));
   }
   // a grain pushed into a contact wall likewise names the wall
   Dem<LinearSpringDashpot, VelocityVerlet> walled({Material::lunar_regolith()}, s);
