@@ -10,6 +10,7 @@
 #include "regolith/gas/inflow.hpp"
 #include "regolith/gas/internal.hpp"
 #include "regolith/gas/ntc.hpp"
+#include "regolith/gas/open_boundaries.hpp"
 #include "regolith/gas/particles.hpp"
 #include "regolith/gas/sampling.hpp"
 #include "regolith/gas/species.hpp"

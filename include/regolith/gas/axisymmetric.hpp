@@ -23,6 +23,7 @@
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/core/random.hpp"
+#include "regolith/gas/grid.hpp"
 
 namespace regolith::gas {
 
@@ -35,6 +36,20 @@ inline void axisymmetric_move(double* x, double* v, double dt) noexcept {
   const double r = std::sqrt(y * y + z * z);
   if (r > 0.0) {
     const double c = y / r, s = z / r;  // rotation by the azimuth travelled
+    const double vr = c * v[1] + s * v[2];
+    const double vt = -s * v[1] + c * v[2];
+    v[1] = vr;
+    v[2] = vt;
+  }
+  x[1] = r;
+  x[2] = 0.0;
+}
+
+/// Rotates a 3D point (x, y, z) and its velocity about the x axis into the (x, r) plane.
+inline void rotate_to_meridian(double* x, double* v) noexcept {
+  const double r = std::hypot(x[1], x[2]);
+  if (r > 0.0) {
+    const double c = x[1] / r, s = x[2] / r;
     const double vr = c * v[1] + s * v[2];
     const double vt = -s * v[1] + c * v[2];
     v[1] = vr;
@@ -102,6 +117,14 @@ class AxisymmetricGrid {
     const double r = std::sqrt(r0 * r0 + (r1 * r1 - r0 * r0) * rng.uniform());
     return {x0_ + (i + rng.uniform()) * hx_, r, 0.0};
   }
+  /// The cell's (x, r) rectangle: lower = (x0, r0, 0), upper = (x1, r1, 0) (not a volume).
+  [[nodiscard]] Box cell_box(std::uint32_t c) const noexcept {
+    const double xa = x0_ + axial_index(c) * hx_, ra = radial_index(c) * hr_;
+    return {Vec3(xa, ra, 0.0), Vec3(xa + hx_, ra + hr_, 0.0)};
+  }
+  /// The (x, r) rectangle of the grid (z extent zero).
+  [[nodiscard]] Box bounds() const noexcept { return {Vec3(x0_, 0.0, 0.0), Vec3(x1_, r_max_, 0.0)}; }
+  [[nodiscard]] std::uint32_t neighbour_stride() const noexcept { return static_cast<std::uint32_t>(n_[0]); }
   [[nodiscard]] double x_min() const noexcept { return x0_; }
   [[nodiscard]] double x_max() const noexcept { return x1_; }
   [[nodiscard]] double r_max() const noexcept { return r_max_; }
@@ -123,5 +146,7 @@ class AxisymmetricGrid {
   bool weighting_;
   double hx_ = 0, hr_ = 0, inv_hx_ = 0, inv_hr_ = 0, w_min_ = 0;
 };
+
+static_assert(GasGrid<AxisymmetricGrid>);
 
 }  // namespace regolith::gas

@@ -6,13 +6,24 @@
 // arguments are deduced from the constructor:
 //   Dsmc sim(grid, mixture, Vhs(mixture), LarsenBorgnakke(mixture), {dt, F_N, seed},
 //            BoxBoundary::all(grid, Face::periodic));
-// Random numbers are keyed by (seed, step, cell), so any thread count gives bitwise the
-// same molecules and fields.
+// Random numbers are keyed by (seed, step, cell) in collisions, (seed, step, molecule) at
+// walls and in radial weighting, (seed, step, source) in inflows, and wall hits and exits
+// are merged in molecule order, so any thread count gives bitwise the same molecules and fields.
+//
+// Open flows (DSMC gas II): sources (DiskInflow) emit at the start of a step and their
+// molecules fly a random fraction of the step; molecule boundaries (BoxWalls) see every
+// molecule after its flight; on an AxisymmetricGrid the flight is axisymmetric_move and,
+// with radial weighting, a molecule whose cell weight changes from w1 to w2 is cloned or
+// removed (expected copies w1/w2; clones are appended in molecule order). Cell volumes seen
+// by collisions and sampling are V_c / w_c, so F_N w_c is the weight of a cell's molecules.
+// Each open effect is compiled in only when a policy asks for it.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <optional>
 #include <tuple>
 #include <utility>
@@ -22,6 +33,7 @@
 #include "regolith/core/errors.hpp"
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/random.hpp"
+#include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/boundary.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/grid.hpp"
@@ -40,6 +52,28 @@ struct DsmcSettings {
   std::uint64_t seed = 1;
 };
 
+/// Simulated molecules (not multiplied by F_N) with their mass and energy that crossed a boundary.
+struct BoundaryFlow {
+  std::uint64_t molecules = 0;
+  double mass = 0.0;    ///< [kg]
+  double energy = 0.0;  ///< translational + rotational [J]
+  void add(double m, double e) noexcept {
+    ++molecules;
+    mass += m;
+    energy += e;
+  }
+};
+
+namespace detail {
+template <class G>
+constexpr bool is_axisymmetric() {
+  if constexpr (requires { G::axisymmetric; })
+    return G::axisymmetric;
+  else
+    return false;
+}
+}  // namespace detail
+
 /// Sums over all simulated molecules (not multiplied by F_N).
 struct GasTotals {
   double molecules = 0, mass = 0;  ///< [-], [kg]
@@ -51,6 +85,12 @@ struct GasTotals {
 
 template <GasGrid Grid, CollisionModel Model, InternalExchange Exchange, Boundary... Bounds>
 class Dsmc {
+  static constexpr bool axisymmetric_ = detail::is_axisymmetric<Grid>();
+  static constexpr bool has_sources_ = (Source<Bounds> || ...);
+  static constexpr bool has_molecule_bounds_ = (MoleculeBoundary<Bounds> || ...);
+  static constexpr bool weighted_ = requires(const Grid g, std::uint32_t c) { g.weight_factor(c); };
+  static constexpr bool open_ = has_sources_ || has_molecule_bounds_ || weighted_;
+
  public:
   Dsmc(Grid grid, Mixture mixture, Model model, Exchange exchange, DsmcSettings settings, Bounds... bounds)
       : grid_(std::move(grid)),
@@ -70,6 +110,22 @@ class Dsmc {
     ncells_ = grid_.cell_count();
     ntc_.assign(ncells_, NtcCell{});
     collisions_.assign(ncells_, 0);
+    events_.resize(static_cast<std::size_t>(std::max(1, max_threads())));
+    if constexpr (has_sources_) {
+      std::apply(
+          [&](const auto&... b) {
+            (
+                [&] {
+                  if constexpr (Source<std::decay_t<decltype(b)>>) source_species_.push_back(species_of_mass(b.mass()));
+                }(),
+                ...);
+          },
+          bounds_);
+    }
+    if constexpr (weighted_) {
+      emit_weight_ = 1.0;
+      for (std::uint32_t c = 0; c < ncells_; ++c) emit_weight_ = std::min(emit_weight_, grid_.weight_factor(c));
+    }
     sort();
   }
 
@@ -90,10 +146,20 @@ class Dsmc {
     const std::uint64_t stream = (std::uint64_t{1} << 62) + load_calls_++;
     for (std::uint32_t c = 0; c < ncells_; ++c) {
       const Box box = grid_.cell_box(c).intersection(region);
-      const double vol = box.volume();
+      double vol;
+      if constexpr (axisymmetric_) {
+        // (x, r) rectangle of an annulus: volume pi (r1^2 - r0^2) dx.
+        const double dx = box.upper[0] - box.lower[0];
+        vol = dx > 0 && box.upper[1] > box.lower[1]
+                  ? std::numbers::pi * (box.upper[1] * box.upper[1] - box.lower[1] * box.lower[1]) * dx
+                  : 0.0;
+      } else {
+        vol = box.volume();
+      }
       if (!(vol > 0)) continue;
       Rng rng(settings_.seed, stream, c);
-      const double expected = state.number_density * vol / settings_.weight;
+      const double expected = state.number_density * vol / (settings_.weight * weight_factor(c));
+      const bool whole_cell = vol >= grid_.cell_volume(c) * (1.0 - 1e-12);
       const auto count = static_cast<std::uint64_t>(expected + rng.uniform());
       ntc_[c].mean_count += expected;
       ntc_[c].sigma_g_max = std::max(ntc_[c].sigma_g_max, sg_max);
@@ -105,9 +171,23 @@ class Dsmc {
         const Species& sp = mixture_[s];
         m.species = static_cast<std::uint8_t>(s);
         m.cell = c;
-        for (int d = 0; d < 3; ++d) {
-          m.x[d] = box.lower[d] + (box.upper[d] - box.lower[d]) * rng.uniform();
-          m.v[d] = state.drift[d] + std::sqrt(kb * t_axes[d] / sp.mass) * rng.normal();
+        if constexpr (axisymmetric_) {
+          if (whole_cell) {
+            const Vec3 p = grid_.sample_in_cell(c, rng);
+            for (int d = 0; d < 3; ++d) m.x[d] = p[d];
+          } else {  // part of the annulus: x uniform, r with pdf ~ r
+            const double r0 = box.lower[1], r1 = box.upper[1];
+            m.x[0] = box.lower[0] + (box.upper[0] - box.lower[0]) * rng.uniform();
+            m.x[1] = std::sqrt(r0 * r0 + (r1 * r1 - r0 * r0) * rng.uniform());
+            m.x[2] = 0.0;
+          }
+          for (int d = 0; d < 3; ++d) m.v[d] = state.drift[d] + std::sqrt(kb * t_axes[d] / sp.mass) * rng.normal();
+        } else {
+          (void)whole_cell;
+          for (int d = 0; d < 3; ++d) {
+            m.x[d] = box.lower[d] + (box.upper[d] - box.lower[d]) * rng.uniform();
+            m.v[d] = state.drift[d] + std::sqrt(kb * t_axes[d] / sp.mass) * rng.normal();
+          }
         }
         if (store_.has_rotation() && sp.rotational_dof > 0)
           m.e_rot = kb * state.t_rot() * gamma_variate(rng, sp.rotational_dof);
@@ -131,14 +211,16 @@ class Dsmc {
 
   // ---- stepping ----
   void step() {
+    if constexpr (has_sources_) emit();
     move();
-    if constexpr (collides_v<Model>) {
-      sort();
+    if constexpr (collides_v<Model> || open_) {
+      sort();  // also drops the molecules that left
       collide();
     } else if (sampler_) {
       sort();  // a collisionless gas needs the cell ranges only to sample
     }
     if (sampler_) sampler_->accumulate(store_, index_, collisions_.data());
+    if (surface_) surface_->end_step();
     ++step_;
   }
   void run(long long steps) {
@@ -152,6 +234,15 @@ class Dsmc {
 
   /// The move with the boundaries applied to each molecule (phase 1 of a step).
   void move() {
+    if constexpr (open_)
+      move_open();
+    else
+      move_closed();
+  }
+
+ private:
+  // The move of a closed box: position boundaries only, fused with the flight.
+  void move_closed() {
     const double dt = settings_.time_step;
     const auto n = static_cast<long long>(store_.size());
     double* x = store_.positions().data();
@@ -177,6 +268,8 @@ class Dsmc {
     }
     if (bad >= 0) fail_numerical("non-finite molecule position after the move", step_, bad, x[3 * bad]);
   }
+
+ public:
   /// NTC collisions in every cell (phase 3 of a step); needs a sorted store.
   void collide() {
     if constexpr (!collides_v<Model>) return;
@@ -188,7 +281,7 @@ class Dsmc {
     for (long long cl = 0; cl < nc; ++cl) {
       const auto c = static_cast<std::uint32_t>(cl);
       Rng rng(settings_.seed, step_, c);
-      collisions_[c] = collide_cell(model_, exchange_, store_, index_.begin(c), index_.end(c), grid_.cell_volume(c),
+      collisions_[c] = collide_cell(model_, exchange_, store_, index_.begin(c), index_.end(c), effective_volume(c),
                                     settings_.time_step, ntc_[c], rng);
       total += collisions_[c];
     }
@@ -200,7 +293,7 @@ class Dsmc {
   /// Starts (or restarts) time averaging; fields are averaged over completed batches.
   void start_sampling(int batch_steps = 50) {
     std::vector<double> volumes(ncells_);
-    for (std::uint32_t c = 0; c < ncells_; ++c) volumes[c] = grid_.cell_volume(c);
+    for (std::uint32_t c = 0; c < ncells_; ++c) volumes[c] = effective_volume(c);
     sampler_.emplace(fields_, std::move(volumes), settings_.weight, settings_.time_step, batch_steps);
   }
   void stop_sampling() { sampler_.reset(); }
@@ -215,7 +308,7 @@ class Dsmc {
     return m;
   }
   [[nodiscard]] CellFields cell_fields(std::uint32_t c) const {
-    return fields_.fields(cell_moments(c), grid_.cell_volume(c), settings_.weight, 1.0, settings_.time_step);
+    return fields_.fields(cell_moments(c), effective_volume(c), settings_.weight, 1.0, settings_.time_step);
   }
   /// Instantaneous fields of the whole domain as one cell.
   [[nodiscard]] CellFields domain_fields() const {
@@ -243,6 +336,60 @@ class Dsmc {
     return t;
   }
 
+  // ---- surface sampling and boundary statistics ----
+  /// Starts (or restarts) sampling the surface elements of the walls (BoxWalls::surface_elements).
+  void start_surface_sampling(int batch_steps = 50) {
+    require(!weighted_ || !radially_weighted(), "surface sampling with radial weighting is not supported yet");
+    std::vector<SurfaceSampler::Element> all;
+    element_offsets_.clear();
+    std::apply(
+        [&](const auto&... b) {
+          (
+              [&] {
+                element_offsets_.push_back(static_cast<std::uint32_t>(all.size()));
+                if constexpr (requires { b.surface_elements(); }) {
+                  auto e = b.surface_elements();
+                  all.insert(all.end(), e.begin(), e.end());
+                }
+              }(),
+              ...);
+        },
+        bounds_);
+    surface_.emplace(std::move(all), settings_.weight, settings_.time_step, batch_steps);
+  }
+  void stop_surface_sampling() { surface_.reset(); }
+  [[nodiscard]] const SurfaceSampler& surface_sampler() const {
+    require(surface_.has_value(), "surface sampling was not started (call start_surface_sampling)");
+    return *surface_;
+  }
+  /// What the sources emitted since the start (simulated molecules, mass, energy).
+  [[nodiscard]] const BoundaryFlow& inflow() const noexcept { return inflow_; }
+  /// What left through face id 2 axis + side (face_id()) since the start.
+  [[nodiscard]] const BoundaryFlow& outflow(int face) const { return outflow_.at(static_cast<std::size_t>(face)); }
+  [[nodiscard]] BoundaryFlow total_outflow() const noexcept {
+    BoundaryFlow t;
+    for (const auto& f : outflow_) {
+      t.molecules += f.molecules;
+      t.mass += f.mass;
+      t.energy += f.energy;
+    }
+    return t;
+  }
+  /// Molecules created / removed by radial weighting since the start.
+  [[nodiscard]] std::uint64_t weighting_clones() const noexcept { return clones_; }
+  [[nodiscard]] std::uint64_t weighting_removals() const noexcept { return removals_; }
+  /// The weight factor w_c of cell c's molecules (F_N w_c real molecules each; 1 unweighted).
+  [[nodiscard]] double weight_factor(std::uint32_t c) const noexcept {
+    if constexpr (weighted_)
+      return grid_.weight_factor(c);
+    else
+      return 1.0;
+  }
+  /// V_c / w_c: the volume collisions and sampling divide by [m^3].
+  [[nodiscard]] double effective_volume(std::uint32_t c) const noexcept {
+    return grid_.cell_volume(c) / weight_factor(c);
+  }
+
   // ---- access ----
   [[nodiscard]] const Grid& grid() const noexcept { return grid_; }
   [[nodiscard]] const Mixture& mixture() const noexcept { return mixture_; }
@@ -268,6 +415,168 @@ class Dsmc {
   }
 
  private:
+  bool radially_weighted() const noexcept {
+    if constexpr (requires { grid_.radial_weighting(); })
+      return grid_.radial_weighting();
+    else
+      return false;
+  }
+  int species_of_mass(double mass) const {
+    for (std::size_t s = 0; s < mixture_.size(); ++s)
+      if (std::abs(mixture_[s].mass / mass - 1.0) < 1e-9) return static_cast<int>(s);
+    require(false, "an inflow's molecular mass matches no species of the mixture");
+    return 0;
+  }
+
+  // Sources emit at the start of the step; their molecules are appended and fly a fraction of it.
+  void emit() {
+    n_old_ = store_.size();
+    fractions_.clear();
+    std::size_t k = 0, src = 0;
+    const double w_emit = settings_.weight * emit_weight_;
+    std::apply(
+        [&](const auto&... b) {
+          (
+              [&] {
+                if constexpr (Source<std::decay_t<decltype(b)>>) {
+                  const int s = source_species_[src];
+                  const Species& sp = mixture_[static_cast<std::size_t>(s)];
+                  Rng rng(settings_.seed, (std::uint64_t{1} << 60) + static_cast<std::uint64_t>(step_), k);
+                  b.emit(settings_.time_step, w_emit, rng, [&](const Emitted& e) {
+                    Molecule m;
+                    for (int d = 0; d < 3; ++d) {
+                      m.x[d] = e.position[d];
+                      m.v[d] = e.velocity[d];
+                    }
+                    if constexpr (axisymmetric_) rotate_to_meridian(m.x, m.v);
+                    m.species = static_cast<std::uint8_t>(s);
+                    m.cell = grid_.cell_of(m.x[0], m.x[1], m.x[2]);
+                    if (store_.has_rotation() && sp.rotational_dof > 0) {
+                      double t = 0;
+                      if constexpr (requires { b.state_at(e.position); }) t = b.state_at(e.position).temperature;
+                      m.e_rot = constants::boltzmann * t * gamma_variate(rng, sp.rotational_dof);
+                    }
+                    inflow_.add(sp.mass, 0.5 * sp.mass * e.velocity.squaredNorm() + m.e_rot);
+                    store_.insert(m);
+                    fractions_.push_back(e.remaining_fraction);
+                  });
+                  ++src;
+                }
+                ++k;
+              }(),
+              ...);
+        },
+        bounds_);
+  }
+
+  // The move of an open flow: per-molecule flight time, molecule boundaries with an event
+  // log per thread, radial weighting; events merged in molecule order afterwards.
+  void move_open() {
+    const double dt = settings_.time_step;
+    const auto n = static_cast<long long>(store_.size());
+    const long long n_old = has_sources_ ? static_cast<long long>(n_old_) : n;
+    double* x = store_.positions().data();
+    double* v = store_.velocities().data();
+    std::uint32_t* cell = store_.cells();
+    for (auto& e : events_) e.clear();
+    long long bad = -1;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
+#endif
+    for (long long i = 0; i < n; ++i) {
+      double* xi = x + 3 * i;
+      double* vi = v + 3 * i;
+      const double t_fly = i < n_old ? dt : dt * fractions_[static_cast<std::size_t>(i - n_old)];
+      const std::uint32_t old_cell = cell[i];
+      if constexpr (axisymmetric_) {
+        axisymmetric_move(xi, vi, t_fly);
+      } else {
+        xi[0] += vi[0] * t_fly;
+        xi[1] += vi[1] * t_fly;
+        if constexpr (Grid::dimension == 3) xi[2] += vi[2] * t_fly;
+      }
+      if (!std::isfinite(xi[0] + xi[1] + xi[2])) bad = std::max(bad, i);
+      const int s = store_.species(i);
+      const Species& sp = mixture_[static_cast<std::size_t>(s)];
+      MoveContext ctx{xi,
+                      vi,
+                      store_.rotational_energy(i),
+                      sp.mass,
+                      static_cast<double>(sp.rotational_dof),
+                      t_fly,
+                      static_cast<std::uint64_t>(i),
+                      settings_.seed,
+                      step_,
+                      axisymmetric_,
+                      &events_[static_cast<std::size_t>(thread_index())]};
+      std::size_t k = 0;
+      const bool keep = std::apply(
+          [&](const auto&... b) {
+            return ([&] {
+              using B = std::decay_t<decltype(b)>;
+              bool ok = true;
+              if constexpr (MoleculeBoundary<B>) {
+                ctx.element_offset = k < element_offsets_.size() ? element_offsets_[k] : 0;
+                ok = b.apply(ctx);
+              } else if constexpr (PositionBoundary<B>) {
+                ok = b.after_move(xi, vi);
+              }
+              ++k;
+              return ok;
+            }() && ...);
+          },
+          bounds_);
+      if (!keep) {
+        cell[i] = removed_cell;
+        continue;
+      }
+      const std::uint32_t c = grid_.cell_of(xi[0], xi[1], xi[2]);
+      cell[i] = c;
+      if constexpr (weighted_) {
+        const double w_from = i < n_old ? grid_.weight_factor(old_cell) : emit_weight_;
+        const double w_to = grid_.weight_factor(c);
+        if (w_from != w_to) {
+          const int copies = Grid::weighting_copies(w_from, w_to, ctx.rng());
+          if (copies == 0) {
+            cell[i] = removed_cell;
+            ++ctx.events->weighting_removals;
+          } else if (copies > 1) {
+            ctx.events->clones.emplace_back(static_cast<std::uint64_t>(i), copies - 1);
+          }
+        }
+      } else {
+        (void)old_cell;
+      }
+    }
+    if (bad >= 0) fail_numerical("non-finite molecule position after the move", step_, bad, x[3 * bad]);
+    // Merge the thread logs in molecule order: the sums below do not depend on the thread count.
+    std::vector<ExitEvent> exits;
+    std::vector<std::pair<std::uint64_t, int>> clones;
+    for (auto& e : events_) {
+      exits.insert(exits.end(), e.exits.begin(), e.exits.end());
+      clones.insert(clones.end(), e.clones.begin(), e.clones.end());
+      removals_ += e.weighting_removals;
+    }
+    const auto by_molecule = [](const auto& a, const auto& b) { return a.molecule < b.molecule; };
+    std::stable_sort(exits.begin(), exits.end(), by_molecule);
+    for (const auto& e : exits) outflow_.at(static_cast<std::size_t>(e.face)).add(e.mass, e.energy);
+    if (surface_) {
+      std::vector<HitLog> logs;
+      logs.reserve(events_.size());
+      for (auto& e : events_) logs.push_back(std::move(e.hits));
+      surface_->record(HitLog::merge(logs));
+      for (std::size_t t = 0; t < events_.size(); ++t) events_[t].hits = std::move(logs[t]);
+    }
+    std::sort(clones.begin(), clones.end());
+    for (const auto& [i, extra] : clones) {
+      const Molecule m = store_.load(static_cast<Index>(i));
+      for (int k = 0; k < extra; ++k) store_.insert(m);
+      clones_ += static_cast<std::uint64_t>(extra);
+    }
+    fractions_.clear();
+    n_old_ = store_.size();
+  }
+
   std::uint32_t neighbour_stride() const noexcept {
     if constexpr (requires { grid_.neighbour_stride(); })
       return grid_.neighbour_stride();
@@ -317,6 +626,16 @@ class Dsmc {
   std::vector<NtcCell> ntc_;
   std::vector<std::uint32_t> collisions_;
   std::optional<Sampler> sampler_;
+  std::optional<SurfaceSampler> surface_;
+  std::vector<BoundaryEvents> events_;
+  std::vector<double> fractions_;
+  std::vector<int> source_species_;
+  std::vector<std::uint32_t> element_offsets_;
+  Index n_old_ = 0;
+  double emit_weight_ = 1.0;
+  BoundaryFlow inflow_;
+  std::array<BoundaryFlow, 6> outflow_{};
+  std::uint64_t clones_ = 0, removals_ = 0;
   long long step_ = 0;
   std::uint64_t load_calls_ = 0, last_collisions_ = 0, total_collisions_ = 0;
 };

@@ -12,6 +12,7 @@
 // with a uniform state or a radial profile (n, U, T versus radius).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -125,6 +126,14 @@ class DiskInflow {
     return count;
   }
 
+  /// The exit state at a point of the disk (the ring holding its distance from the centre).
+  [[nodiscard]] const InflowState& state_at(const Vec3& position) const noexcept {
+    const Vec3 d = position - centre_;
+    const double r = (d - d.dot(normal_) * normal_).norm();
+    const auto i = static_cast<std::size_t>(r / radius_ * static_cast<double>(rings_.size()));
+    return rings_[std::min(i, rings_.size() - 1)];
+  }
+  [[nodiscard]] double mass() const noexcept { return mass_; }
   [[nodiscard]] const Vec3& centre() const noexcept { return centre_; }
   [[nodiscard]] const Vec3& normal() const noexcept { return normal_; }
   [[nodiscard]] double radius() const noexcept { return radius_; }
