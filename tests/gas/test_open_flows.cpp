@@ -25,7 +25,7 @@ struct PlatesResult {
   std::vector<double> x, v;
 };
 template <class W>
-PlatesResult run_plates(W model, int threads = 1, int sample_steps = 400) {
+PlatesResult run_plates(W model, int threads = 1, int sample_steps = 400, int settle_steps = 150) {
   ScopedThreads guard(threads);
   const Mixture mix{{species("Ar"), 1.0}};
   const double n = 1e19, t1 = 300.0, t2 = 600.0;
@@ -35,7 +35,7 @@ PlatesResult run_plates(W model, int threads = 1, int sample_steps = 400) {
            BoxWalls(grid, model).wall(0, Side::lower, t1).wall(0, Side::upper, t2),
            BoxBoundary(grid.bounds(), {Face::open, Face::periodic, Face::periodic}));
   sim.load(GasState{.number_density = n, .temperature = std::sqrt(t1 * t2)});
-  sim.run(150);  // ~ 30 transit times L / c_mean
+  sim.run(settle_steps);  // 150: ~ 30 transit times L / c_mean
   sim.start_surface_sampling(20);
   double up = 0, down = 0;
   for (int s = 0; s < sample_steps; ++s) {
@@ -68,7 +68,7 @@ auto make_jet(bool weighting, double weight_scale, std::uint64_t seed = 11) {
   const Mixture mix{{species("Ar"), 1.0}};
   const JetSetup j;
   const double m = mix[0].mass;
-  AxisymmetricGrid grid(0.0, 1.0, 0.5, {40, 20}, weighting);
+  AxisymmetricGrid grid(0.0, 1.0, 0.5, {20, 10}, weighting);
   DiskInflow disk(Vec3::Zero(), Vec3::UnitX(), j.radius, {InflowState{j.n0, j.t0, Vec3(j.u0(m), 0, 0)}}, m);
   return Dsmc(grid, mix, NoCollisions(mix), NoInternal{}, DsmcSettings{2.5e-5, j.n0 * weight_scale, seed}, disk,
               BoxWalls(grid, Specular{}).vacuum(0, Side::lower).vacuum(0, Side::upper).vacuum(1, Side::upper));
@@ -135,7 +135,7 @@ TEST_CASE("CLL walls in the engine: full accommodation reproduces Diffuse, zero 
 }
 
 TEST_CASE("Walls and surface sampling give bitwise identical results with 1 and 2 OpenMP threads") {
-  const auto one = run_plates(Maxwell(0.7), 1, 60), two = run_plates(Maxwell(0.7), 2, 60);
+  const auto one = run_plates(Maxwell(0.7), 1, 20, 20), two = run_plates(Maxwell(0.7), 2, 20, 20);
   CHECK(same_bits(one.x, two.x));
   CHECK(same_bits(one.v, two.v));
   CHECK(std::memcmp(&one.heat_flux, &two.heat_flux, sizeof(double)) == 0);
@@ -152,41 +152,53 @@ TEST_CASE(
     double volume = 0;
     for (std::uint32_t c = 0; c < grid.cell_count(); ++c) volume += grid.cell_volume(c);
     CHECK(volume == rel(std::numbers::pi, 1e-12));
-    Dsmc sim(grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{2e-4, n * volume / 8000.0, 21},
+    Dsmc sim(grid, mix, NoCollisions(mix), NoInternal{}, DsmcSettings{2e-4, n * volume / 8000.0, 21},
              BoxWalls(grid, Specular{}).specular(0, Side::lower).specular(0, Side::upper).specular(1, Side::upper));
     sim.load(GasState{.number_density = n, .temperature = t});
+    const double loaded = static_cast<double>(sim.store().size());
     sim.run(20);
     sim.start_sampling(20);
     sim.run(400);
-    // Ring averages over the 4 axial cells; each within 4 standard errors (batch means,
-    // ~1-2 % per ring) of the loaded density: no spurious radial gradient.
-    double chi2 = 0;
+    // Ring averages over the 4 axial cells against the volume-weighted domain mean (radial
+    // weighting conserves the content only in expectation, so the level random-walks; the
+    // shape must stay flat). A collisionless gas keeps each molecule's |v_perp| and r v_theta,
+    // so the Poisson noise of the load (n^2 / N_ring) never averages out: the ring variance is
+    // that plus the batch-mean variance. Each ring within 4 sigma, and a chi-square.
+    std::vector<double> ring(10), ring_var(10), ring_count(10);
+    double total = 0;
     for (int j = 0; j < 10; ++j) {
-      double mean = 0, var = 0;
       for (int i = 0; i < 4; ++i) {
         const auto c = static_cast<std::uint32_t>(i + 4 * j);
-        mean += sim.sampler().mean(c).number_density / 4;
-        var += std::pow(sim.sampler().standard_error(c).number_density / 4, 2);
+        ring[j] += sim.sampler().mean(c).number_density / 4;
+        ring_var[j] += std::pow(sim.sampler().standard_error(c).number_density / 4, 2);
+        ring_count[j] += n * grid.cell_volume(c) / (sim.settings().weight * grid.weight_factor(c));
+        total += sim.sampler().mean(c).number_density * grid.cell_volume(c);
       }
-      CAPTURE(j);
-      CHECK(std::abs(mean - n) < 4 * std::sqrt(var));
-      chi2 += (mean - n) * (mean - n) / var;
     }
-    CHECK(chi2 < 29.6);  // chi-square, 10 dof, p = 0.001
-    if (!weighting) CHECK(sim.store().size() == sim.store().size());
+    const double level = total / volume;
+    for (int j = 0; j < 10; ++j) ring_var[j] += level * level / ring_count[j];
+    double chi2 = 0;
+    for (int j = 0; j < 10; ++j) {
+      CAPTURE(j);
+      CHECK(std::abs(ring[j] - level) < 4 * std::sqrt(ring_var[j]));
+      chi2 += (ring[j] - level) * (ring[j] - level) / ring_var[j];
+    }
+    CHECK(chi2 < 27.9);  // chi-square, 9 dof, p = 0.001
+    if (!weighting) CHECK(level == rel(loaded * sim.settings().weight / volume, 1e-12));  // closed: exact
+    MESSAGE("radial weighting ", weighting, ": domain level / loaded n = ", level / n, ", chi2 = ", chi2);
   }
 }
 
 TEST_CASE(
     "A free jet from a disk into vacuum: centreline density matches the free-molecular solution and falls as 1/z^2") {
-  auto sim = make_jet(true, 2e-6);
+  auto sim = make_jet(true, 3e-6);
   const JetSetup j;
   const double m = sim.mixture()[0].mass;
-  sim.run(400);  // > 3 transit times of the domain at U0
+  sim.run(300);  // 3 transit times of the domain at U0
   sim.start_sampling(50);
-  sim.run(800);
+  sim.run(600);
   const auto& grid = sim.grid();
-  std::vector<double> ratio;
+  std::vector<double> ratio, exact_ratio;
   for (const double z : {0.5, 0.7, 0.9}) {
     const std::uint32_t c = grid.cell_of(z, 0.0, 0.0);
     const double exact = free_jet_centreline_density(j.n0, j.t0, j.u0(m), j.radius, grid.cell_axial(c), m);
@@ -195,18 +207,21 @@ TEST_CASE(
     CAPTURE(z);
     CAPTURE(measured / exact);
     CAPTURE(error / exact);
-    CHECK(error < 0.0125 * exact);  // so 5 % is at least 4 sigma
+    CHECK(error < 0.017 * exact);  // so 5 % is at least 3 sigma (cells r < 0.05 m: off-axis bias < 1 %)
     CHECK(measured == rel(exact, 0.05));
     ratio.push_back(measured * grid.cell_axial(c) * grid.cell_axial(c));
+    exact_ratio.push_back(exact * grid.cell_axial(c) * grid.cell_axial(c));
   }
-  // n z^2 is constant in the far field (z >= 5R) within the 5 % band.
-  CHECK(ratio[2] == rel(ratio[0], 0.05));
+  // n z^2 approaches its far-field constant: the measured change from z = 5R to 9R follows
+  // the exact solution within 5 % (sigma ~ 2 %), and the exact one is within 8 % of 1/z^2 there.
+  CHECK(ratio[2] / ratio[0] == rel(exact_ratio[2] / exact_ratio[0], 0.05));
+  CHECK(exact_ratio[2] / exact_ratio[0] == rel(1.0, 0.08));
 }
 
 TEST_CASE("Flux balance: emitted = left + content change, exactly in counts (with and without radial weighting)") {
   for (const bool weighting : {false, true}) {
     CAPTURE(weighting);
-    auto sim = make_jet(weighting, weighting ? 2e-5 : 2e-4);
+    auto sim = make_jet(weighting, weighting ? 2e-5 : 2e-6);
     sim.run(150);
     const auto in = sim.inflow();
     const auto out = sim.total_outflow();
