@@ -478,6 +478,7 @@ class Dsmc {
     double* x = store_.positions().data();
     double* v = store_.velocities().data();
     std::uint32_t* cell = store_.cells();
+    events_.resize(std::max<std::size_t>(events_.size(), static_cast<std::size_t>(std::max(1, max_threads()))));
     for (auto& e : events_) e.clear();
     long long bad = -1;
 #ifdef _OPENMP
