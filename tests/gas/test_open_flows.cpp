@@ -240,3 +240,53 @@ TEST_CASE("Flux balance: emitted = left + content change, exactly in counts (wit
     }
   }
 }
+
+TEST_CASE(
+    "Diffuse walls at the gas temperature feel the pressure nkT and no shear or net heat flux (Cartesian and "
+    "axisymmetric)") {
+  const Mixture mix{{species("Ar"), 1.0}};
+  const double n = 1e20, t = 300.0, p = n * kb * t;
+  const auto check_elements = [&](const auto& sim, double n_true) {
+    const auto& ss = sim.surface_sampler();
+    const double p_true = n_true * kb * t;
+    for (std::uint32_t k = 0; k < ss.size(); ++k) {
+      const SurfaceFields f = ss.fields(k);
+      CAPTURE(k);
+      CAPTURE(f.pressure / p_true);
+      // Batch-mean errors ~1 %; 4 sigma bands. Shear and heat flux scaled by p c_mean.
+      CHECK(f.pressure_error < 0.02 * p_true);
+      CHECK(std::abs(f.pressure - p_true) < 4 * f.pressure_error);
+      CHECK(std::abs(f.shear_stress) < 4 * f.shear_stress_error + 1e-300);
+      CHECK(std::abs(f.heat_flux) < 4 * f.heat_flux_error + 1e-300);
+    }
+  };
+  SUBCASE("box: diffuse plates in x, periodic y and z") {
+    CartesianGrid3 grid(Vec3::Zero(), Vec3(1.0, 0.5, 0.5), {10, 1, 1});
+    Dsmc sim(grid, mix, NoCollisions(mix), NoInternal{}, DsmcSettings{2e-4, n * grid.bounds().volume() / 8000.0, 4},
+             BoxWalls(grid, Diffuse{}).wall(0, Side::lower, t, Vec3::Zero(), 3).wall(0, Side::upper, t),
+             BoxBoundary(grid.bounds(), {Face::open, Face::periodic, Face::periodic}));
+    sim.load(GasState{.number_density = n, .temperature = t});
+    const double n_true = static_cast<double>(sim.store().size()) * sim.settings().weight / grid.bounds().volume();
+    CHECK(n_true == rel(n, 0.01));
+    sim.start_surface_sampling(20);
+    sim.run(400);
+    CHECK(sim.surface_sampler().size() == 4);
+    check_elements(sim, n_true);
+  }
+  SUBCASE("closed cylinder: diffuse end plates (4 rings each) and a diffuse mantle (4 bands)") {
+    AxisymmetricGrid grid(0.0, 1.0, 1.0, {4, 8});
+    Dsmc sim(grid, mix, NoCollisions(mix), NoInternal{}, DsmcSettings{2e-4, n * std::numbers::pi / 8000.0, 6},
+             BoxWalls(grid, Diffuse{})
+                 .wall(0, Side::lower, t, Vec3::Zero(), 4)
+                 .wall(0, Side::upper, t, Vec3::Zero(), 4)
+                 .wall(1, Side::upper, t, Vec3::Zero(), 4));
+    sim.load(GasState{.number_density = n, .temperature = t});
+    const double n_true = static_cast<double>(sim.store().size()) * sim.settings().weight / std::numbers::pi;
+    sim.start_surface_sampling(20);
+    sim.run(800);
+    CHECK(sim.surface_sampler().size() == 12);
+    check_elements(sim, n_true);
+    CHECK(sim.total_outflow().molecules == 0);
+  }
+  (void)p;
+}

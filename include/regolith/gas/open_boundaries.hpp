@@ -204,7 +204,11 @@ class BoxWalls {
     } else {
       coord = p[f.bin_axis];
     }
-    const double lo = box_.lower[f.bin_axis], width = (box_.upper[f.bin_axis] - lo) / f.bins;
+    const double lo = box_.lower[f.bin_axis], extent = box_.upper[f.bin_axis] - lo, width = extent / f.bins;
+    // An impact point beyond the box along the bin axis crossed a face another policy
+    // handles after this one: a periodic face (BoxBoundary), so the hit belongs to its image.
+    if (!axisymmetric_ && (coord < lo || coord >= lo + extent))
+      coord = lo + extent * (((coord - lo) / extent) - std::floor((coord - lo) / extent));
     const int b = std::clamp(static_cast<int>((coord - lo) / width), 0, f.bins - 1);
     m.events->hits.add({m.molecule, m.element_offset + f.first_element + static_cast<std::uint32_t>(b), m.mass, v_in,
                         v_out, e_in, e_out});
