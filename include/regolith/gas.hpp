@@ -5,6 +5,7 @@
 #include "regolith/gas/boundary.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
+#include "regolith/gas/equilibrium_limit.hpp"
 #include "regolith/gas/free_molecular_flows.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/gas/inflow.hpp"

@@ -36,6 +36,7 @@
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/boundary.hpp"
 #include "regolith/gas/collision.hpp"
+#include "regolith/gas/equilibrium_limit.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/gas/internal.hpp"
 #include "regolith/gas/ntc.hpp"
@@ -50,6 +51,9 @@ struct DsmcSettings {
   double time_step = 0.0;  ///< [s]
   double weight = 0.0;     ///< F_N: real molecules per simulated molecule
   std::uint64_t seed = 1;
+  /// Candidate NTC pairs per molecule in one step above which a cell is set to its
+  /// equilibrium instead of collided (equilibrium_limit.hpp); 0 (the default): never.
+  double equilibrium_limit = 0.0;
 };
 
 /// Simulated molecules (not multiplied by F_N) with their mass and energy that crossed a boundary.
@@ -107,6 +111,11 @@ class Dsmc {
     require(model_.species_count() == static_cast<int>(mixture_.size()),
             "the collision model was built for a different number of species than the mixture");
     require(mixture_.size() <= 255, "at most 255 species");
+    require_non_negative("equilibrium_limit (candidate pairs per molecule per step)", settings.equilibrium_limit);
+    for (const Species& sp : mixture_.species()) masses_.push_back(sp.mass);
+    if constexpr (Exchange::stores_rotation)
+      for (int s = 0; s < static_cast<int>(mixture_.size()); ++s)
+        rotational_dof_.push_back(exchange_.rotational_dof(s));
     ncells_ = grid_.cell_count();
     ntc_.assign(ncells_, NtcCell{});
     collisions_.assign(ncells_, 0);
@@ -274,19 +283,33 @@ class Dsmc {
   void collide() {
     if constexpr (!collides_v<Model>) return;
     const auto nc = static_cast<long long>(ncells_);
-    std::uint64_t total = 0;
+    std::uint64_t total = 0, equilibrium = 0;
+    const bool limited = settings_.equilibrium_limit > 0.0;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total) if (store_.size() > parallel_threshold)
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total, equilibrium) if (store_.size() > parallel_threshold)
 #endif
     for (long long cl = 0; cl < nc; ++cl) {
       const auto c = static_cast<std::uint32_t>(cl);
       Rng rng(settings_.seed, step_, c);
+      if (limited && index_.count(c) >= 3) {
+        NtcCell& cell = ntc_[c];
+        if (candidate_pairs_per_molecule(std::max<double>(cell.mean_count, index_.count(c)), settings_.weight,
+                                         cell.sigma_g_max, settings_.time_step,
+                                         effective_volume(c)) > settings_.equilibrium_limit) {
+          cell.mean_count += ntc_mean_count_relaxation * (index_.count(c) - cell.mean_count);
+          relax_to_equilibrium(store_, index_.begin(c), index_.end(c), masses_, rotational_dof_, rng);
+          collisions_[c] = 0;
+          ++equilibrium;
+          continue;
+        }
+      }
       collisions_[c] = collide_cell(model_, exchange_, store_, index_.begin(c), index_.end(c), effective_volume(c),
                                     settings_.time_step, ntc_[c], rng);
       total += collisions_[c];
     }
     last_collisions_ = total;
     total_collisions_ += total;
+    last_equilibrium_cells_ = equilibrium;
   }
 
   // ---- sampling ----
@@ -406,6 +429,8 @@ class Dsmc {
   [[nodiscard]] double time() const noexcept { return static_cast<double>(step_) * settings_.time_step; }
   [[nodiscard]] std::uint64_t last_collisions() const noexcept { return last_collisions_; }
   [[nodiscard]] std::uint64_t total_collisions() const noexcept { return total_collisions_; }
+  /// Cells set to equilibrium in the last collision phase (DsmcSettings::equilibrium_limit).
+  [[nodiscard]] std::uint64_t last_equilibrium_cells() const noexcept { return last_equilibrium_cells_; }
   [[nodiscard]] const std::vector<std::uint32_t>& cell_collisions() const noexcept { return collisions_; }
   /// Memory per molecule: the store's arrays plus the per-cell arrays shared out [bytes].
   [[nodiscard]] double bytes_per_molecule() const noexcept {
@@ -638,7 +663,9 @@ class Dsmc {
   std::array<BoundaryFlow, 6> outflow_{};
   std::uint64_t clones_ = 0, removals_ = 0;
   long long step_ = 0;
-  std::uint64_t load_calls_ = 0, last_collisions_ = 0, total_collisions_ = 0;
+  std::uint64_t load_calls_ = 0, last_collisions_ = 0, total_collisions_ = 0, last_equilibrium_cells_ = 0;
+  std::vector<double> masses_;       // per species [kg] (equilibrium limit)
+  std::vector<int> rotational_dof_;  // per species (equilibrium limit; empty without rotation)
 };
 
 }  // namespace regolith::gas
