@@ -191,12 +191,14 @@ TEST_CASE(
 
 TEST_CASE(
     "A free jet from a disk into vacuum: centreline density matches the free-molecular solution and falls as 1/z^2") {
-  auto sim = make_jet(true, 3e-6);
+  // Statistics sized so that the batch standard error at z = 9R is ~1.3 % (the estimate of
+  // it from 18 batches scatters by ~17 %, so the 1.7 % bound below holds with margin).
+  auto sim = make_jet(true, 2e-6);
   const JetSetup j;
   const double m = sim.mixture()[0].mass;
   sim.run(300);  // 3 transit times of the domain at U0
   sim.start_sampling(50);
-  sim.run(600);
+  sim.run(900);
   const auto& grid = sim.grid();
   std::vector<double> ratio, exact_ratio;
   for (const double z : {0.5, 0.7, 0.9}) {
@@ -268,8 +270,10 @@ TEST_CASE(
     sim.load(GasState{.number_density = n, .temperature = t});
     const double n_true = static_cast<double>(sim.store().size()) * sim.settings().weight / grid.bounds().volume();
     CHECK(n_true == rel(n, 0.01));
-    sim.start_surface_sampling(20);
-    sim.run(400);
+    // Batches of 50 steps (4 wall-to-wall transits at c_mean) so that batch means are nearly
+    // independent; shorter batches underestimate the error of this collisionless gas.
+    sim.start_surface_sampling(50);
+    sim.run(1500);
     CHECK(sim.surface_sampler().size() == 4);
     check_elements(sim, n_true);
   }
@@ -282,8 +286,8 @@ TEST_CASE(
                  .wall(1, Side::upper, t, Vec3::Zero(), 4));
     sim.load(GasState{.number_density = n, .temperature = t});
     const double n_true = static_cast<double>(sim.store().size()) * sim.settings().weight / std::numbers::pi;
-    sim.start_surface_sampling(20);
-    sim.run(800);
+    sim.start_surface_sampling(50);
+    sim.run(1500);
     CHECK(sim.surface_sampler().size() == 12);
     check_elements(sim, n_true);
     CHECK(sim.total_outflow().molecules == 0);

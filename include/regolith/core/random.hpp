@@ -16,6 +16,8 @@
 #include <limits>
 #include <numbers>
 
+#include <boost/random/normal_distribution.hpp>
+
 #include "regolith/core/constants.hpp"
 #include "regolith/core/eigen.hpp"
 
@@ -76,18 +78,9 @@ class Rng {
     return static_cast<std::uint64_t>(p >> 64);
   }
 
-  /// Standard normal (Box-Muller; the second value of each pair is kept for the next call).
-  double normal() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double r = std::sqrt(-2.0 * std::log(uniform_pos()));
-    const double phi = 2.0 * std::numbers::pi * uniform();
-    spare_ = r * std::sin(phi);
-    has_spare_ = true;
-    return r * std::cos(phi);
-  }
+  /// Standard normal: Boost.Random's ziggurat (Marsaglia & Tsang 2000), about 2.5x faster
+  /// than Box-Muller; it matters where equilibrium sampling draws six normals per molecule.
+  double normal() noexcept { return boost::random::normal_distribution<double>{}(*this); }
 
   /// Exponential with unit mean.
   double exponential() noexcept { return -std::log(uniform_pos()); }
@@ -165,8 +158,6 @@ class Rng {
   std::uint32_t block_ = 0;
   std::array<result_type, 2> buffer_{};
   unsigned next_ = 2;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
 };
 
 }  // namespace regolith

@@ -204,35 +204,82 @@ struct SortScratch {
 struct CellIndex {
   std::vector<std::uint32_t> start;  ///< ncells + 1 offsets
   std::vector<SortScratch> scratch;  ///< one per thread
+  std::vector<Molecule> moving;      ///< molecules that change block in a sort
   [[nodiscard]] std::uint32_t begin(std::uint32_t c) const noexcept { return start[c]; }
   [[nodiscard]] std::uint32_t end(std::uint32_t c) const noexcept { return start[c + 1]; }
   [[nodiscard]] std::uint32_t count(std::uint32_t c) const noexcept { return start[c + 1] - start[c]; }
 };
 
 namespace detail {
-// In-place American-flag pass: permutes [first, last) of the store so that molecules whose
-// bucket(cell) is b lie in [bucket_start[b], bucket_start[b+1]). `next` is scratch with one
-// entry per bucket. Cycle-leader: each misplaced molecule is written once.
+// Moves every molecule into the bucket range that its key names: positions
+// [bucket_start[b], bucket_start[b+1]) must end up holding exactly the molecules of bucket b.
+// After a DSMC move only the few molecules that crossed a bucket edge are misplaced, and a
+// misplaced molecule's position is a "hole" of the bucket it sits in. Pairing, per bucket,
+// the k-th incoming molecule (by position) with the k-th hole gives a permutation of the
+// misplaced set alone, which is applied as a gather into scratch and a scatter back:
+// independent copies (no chains of dependent cache misses), parallel in both phases, and the
+// pairing depends only on positions, so the result is the same for any thread count.
 template <class BucketOf>
-void american_flag_pass(ParticleStore& s, const std::uint32_t* bucket_start, std::uint32_t* next,
-                        std::uint32_t n_buckets, BucketOf bucket_of) {
+void exchange_misplaced(ParticleStore& s, const std::uint32_t* bucket_start, std::uint32_t n_buckets,
+                        BucketOf bucket_of, std::vector<Molecule>& moving) {
   const std::uint32_t* key = s.cells();
-  for (std::uint32_t b = 0; b < n_buckets; ++b) next[b] = bucket_start[b];
-  for (std::uint32_t b = 0; b < n_buckets; ++b) {
-    const std::uint32_t end = bucket_start[b + 1];
-    for (std::uint32_t i = next[b]; i < end; i = ++next[b]) {
-      std::uint32_t k = bucket_of(key[i]);
-      if (k == b) continue;
-      Molecule held = s.load(i);
-      do {
-        std::uint32_t& nk = next[k];
-        while (bucket_of(key[nk]) == k) ++nk;  // skip molecules already in place
-        held = s.exchange(nk, held);
-        ++nk;
-        k = bucket_of(held.cell);
-      } while (k != b);
-      s.store(i, held);
+  const auto n = static_cast<std::uint32_t>(s.size());
+  const int chunks = n > parallel_threshold ? std::max(1, max_threads()) : 1;
+  // Misplaced positions of each chunk of positions, ascending: (position, home bucket).
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> found(static_cast<std::size_t>(chunks));
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static, 1) num_threads(chunks) if (chunks > 1)
+#endif
+  for (int t = 0; t < chunks; ++t) {
+    const auto lo = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * t / chunks);
+    const auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * (t + 1) / chunks);
+    auto& out = found[static_cast<std::size_t>(t)];
+    // The bucket whose range holds lo (ranges are ascending; empty ones are skipped).
+    auto home =
+        static_cast<std::uint32_t>(std::upper_bound(bucket_start, bucket_start + n_buckets + 1, lo) - bucket_start) - 1;
+    for (std::uint32_t i = lo; i < hi; ++i) {
+      while (i >= bucket_start[home + 1]) ++home;
+      if (bucket_of(key[i]) != home) out.emplace_back(i, home);
     }
+  }
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  if (total == 0) return;
+  // Incoming molecules and holes of each bucket in ascending position (stable counting sorts).
+  std::vector<std::uint32_t> in_start(n_buckets + 1, 0), hole_start(n_buckets + 1, 0);
+  for (const auto& f : found)
+    for (const auto& [i, h] : f) {
+      ++in_start[bucket_of(key[i])];
+      ++hole_start[h];
+    }
+  std::uint32_t a = 0, b = 0;
+  for (std::uint32_t k = 0; k <= n_buckets; ++k) {
+    const std::uint32_t ca = in_start[k], cb = hole_start[k];
+    in_start[k] = a;
+    hole_start[k] = b;
+    a += ca;
+    b += cb;
+  }
+  std::vector<std::uint32_t> source(total), target(total);
+  for (const auto& f : found)
+    for (const auto& [i, h] : f) {
+      source[in_start[bucket_of(key[i])]++] = i;
+      target[hole_start[h]++] = i;
+    }
+  moving.resize(total);
+  const auto m = static_cast<long long>(total);
+#ifdef _OPENMP
+#pragma omp parallel if (m > 4096)
+#endif
+  {
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (long long j = 0; j < m; ++j) moving[static_cast<std::size_t>(j)] = s.load(source[static_cast<std::size_t>(j)]);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (long long j = 0; j < m; ++j) s.store(target[static_cast<std::size_t>(j)], moving[static_cast<std::size_t>(j)]);
   }
 }
 }  // namespace detail
@@ -288,10 +335,10 @@ inline void sort_block(ParticleStore& s, std::uint32_t first, std::uint32_t m, s
 }  // namespace detail
 
 /// Counting sort of the store by cell key, in place apart from one block of scratch per
-/// thread. Molecules whose cell is removed_cell (or >= ncells) are dropped. Two levels: an
-/// in-place American-flag pass moves molecules into blocks of 2^b cells (>= 4000 molecules
-/// and >= one neighbour stride: after a DSMC move only the few molecules that cross block
-/// edges are misplaced; the pass follows cycles, one dependent cache miss each), then each block is
+/// thread and the molecules that change block. Molecules whose cell is removed_cell (or >=
+/// ncells) are dropped. Two levels: the molecules that crossed a block edge are exchanged into
+/// blocks of 2^b cells (>= 4000 molecules and >= one neighbour stride: after a DSMC move only
+/// a few percent are misplaced; exchange_misplaced, parallel), then each block is
 /// counting-sorted through its scratch, blocks in parallel. Blocks depend only on the
 /// cell count and the mean population, so the result never depends on the thread count.
 /// neighbour_stride: the largest index distance between neighbouring cells of the grid
@@ -313,7 +360,7 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
   auto block_of = [=](std::uint32_t k) { return k >= ncells ? n_blocks : k >> shift; };
   // Histogram of blocks (bucket n_blocks collects removed molecules): integer sums of
   // per-thread counts, so the same for any thread count.
-  std::vector<std::uint32_t> block_start(n_blocks + 2, 0), block_next(n_blocks + 1);
+  std::vector<std::uint32_t> block_start(n_blocks + 2, 0);
 #ifdef _OPENMP
 #pragma omp parallel if (n > parallel_threshold)
 #endif
@@ -330,7 +377,7 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
     for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += local[b];
   }
   for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += block_start[b];
-  detail::american_flag_pass(s, block_start.data(), block_next.data(), n_blocks + 1, block_of);
+  detail::exchange_misplaced(s, block_start.data(), n_blocks + 1, block_of, index.moving);
 
   index.scratch.resize(static_cast<std::size_t>(max_threads()));
   const auto nb = static_cast<long long>(n_blocks);

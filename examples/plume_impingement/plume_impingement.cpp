@@ -1,0 +1,309 @@
+// Stage 2 of the plume-surface model (plume-surface-dsmc-dem.txt, sections II H and III B,
+// Figs. 6 and 9-12): water vapour leaves a nozzle exit of 1.62 m diameter at the reference's
+// mean exit state (1.03e-3 kg/m^3, 553 K, 2779 m/s, axial), 4 m above a flat diffuse surface
+// at 200 K, and expands into vacuum; axisymmetric DSMC with radial weighting.
+//
+// Coordinates: x is the height above the surface (the axis of the grid), r the distance from
+// the nozzle centreline. The default case is coarse (10 cm cells, far above the mean free
+// path of the dense core, where cells are set to equilibrium instead of collided:
+// DsmcSettings::equilibrium_limit) and runs in minutes; --cell, --emitted and --steps scale it
+// toward the reference's resolution (docs/plume.md says how far the default is from it).
+//
+// Usage: plume_impingement [--cell 0.1] [--radius 36] [--top 5] [--steps 900] [--sample 300]
+//                          [--emitted 2500] [--limit 10] [--seed 2026] [--out plume]
+// Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_line_r15.csv,
+// <out>_line_r35.csv, <out>_line_depth1.5.csv, <out>_line_depth3.5.csv and PNG plots.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <regolith/gas.hpp>
+#include <regolith/io.hpp>
+#include <string>
+#include <vector>
+
+using namespace regolith;
+using namespace regolith::gas;
+
+namespace {
+struct Options {
+  double cell = 0.1, radius = 36.0, top = 5.0, limit = 10.0;
+  int steps = 900, sample = 300;
+  double emitted = 2500;  // simulated molecules emitted per step (sets F_N)
+  std::uint64_t seed = 2026;
+  std::string out = "plume";
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--cell")
+      o.cell = std::atof(v);
+    else if (k == "--radius")
+      o.radius = std::atof(v);
+    else if (k == "--top")
+      o.top = std::atof(v);
+    else if (k == "--steps")
+      o.steps = std::atoi(v);
+    else if (k == "--sample")
+      o.sample = std::atoi(v);
+    else if (k == "--emitted")
+      o.emitted = std::atof(v);
+    else if (k == "--limit")
+      o.limit = std::atof(v);
+    else if (k == "--seed")
+      o.seed = static_cast<std::uint64_t>(std::atoll(v));
+    else if (k == "--out")
+      o.out = v;
+    else
+      throw invalid_argument("plume_impingement: unknown option '" + k + "'");
+  }
+  return o;
+}
+
+// Linear interpolation of a cell field between cell centres along one grid axis.
+double interpolate(const std::vector<double>& centres, const std::vector<double>& values, double at) {
+  if (at <= centres.front()) return values.front();
+  if (at >= centres.back()) return values.back();
+  const auto k = static_cast<std::size_t>(std::upper_bound(centres.begin(), centres.end(), at) - centres.begin());
+  const double t = (at - centres[k - 1]) / (centres[k] - centres[k - 1]);
+  return (1 - t) * values[k - 1] + t * values[k];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  const Mixture gas(species("H2O"));  // derived VHS set (PHYSICS-NOTES C)
+  const double m = gas[0].mass, kb = constants::boltzmann;
+  const double exit_density = 1.03e-3, exit_temperature = 553.0, exit_speed = 2779.0;  // reference III A
+  const double exit_radius = 0.81, exit_height = 4.0, surface_temperature = 200.0;
+  const double n_exit = exit_density / m;
+
+  const int nx = static_cast<int>(std::lround(opt.top / opt.cell)),
+            nr = static_cast<int>(std::lround(opt.radius / opt.cell));
+  require(exit_height < opt.top, "--top must be above the 4 m exit plane");
+  // Radial weighting w = max(r / R, w_min); the floor at half the nozzle radius keeps the
+  // molecules emitted near the axis from being removed at once on entering outer rings.
+  AxisymmetricGrid grid(0.0, opt.top, opt.radius, {nx, nr}, true, 0.5 * exit_radius / opt.radius);
+  const DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
+                          {InflowState{n_exit, exit_temperature, Vec3(-exit_speed, 0, 0)}}, m);
+  const double flights = 2.0 * opt.cell / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m));
+  const double dt = std::min(2e-5, flights);
+  // F_N from the emission per step at the nozzle's mean radial weight (2/3 of its edge).
+  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / opt.radius, 0.5 * exit_radius / opt.radius);
+  const double weight = nozzle.number_rate() * dt / (opt.emitted * w_nozzle);
+
+  Dsmc sim(grid, gas, Vhs(gas), LarsenBorgnakke(gas), DsmcSettings{dt, weight, opt.seed, opt.limit}, nozzle,
+           BoxWalls(grid, Diffuse{})
+               .wall(0, Side::lower, surface_temperature, Vec3::Zero(), nr)
+               .vacuum(0, Side::upper)
+               .vacuum(1, Side::upper));
+  sim.reset_sigma_g_max(exit_temperature);
+
+  std::printf("H2O plume: exit n = %.3e m^-3 (%.2e kg/m^3), %.0f K, %.0f m/s, Mach %.2f; exit mean free path %.2e m\n",
+              n_exit, exit_density, exit_temperature, exit_speed,
+              exit_speed / std::sqrt(4.0 / 3.0 * kb * exit_temperature / m),
+              vhs_mean_free_path(gas[0], n_exit, exit_temperature));
+  std::printf("grid %d x %d cells of %.3f m (height %.1f m, radius %.1f m), dt = %.2e s, F_N = %.3e\n", nx, nr,
+              opt.cell, opt.top, opt.radius, dt, weight);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  double particle_steps = 0;
+  Progress progress(opt.steps + opt.sample, "plume", "steps");
+  io::CsvWriter history(opt.out + "_history.csv", {"time_s", "molecules", "equilibrium_cells", "collisions"});
+  for (int s = 0; s < opt.steps + opt.sample; ++s) {
+    if (s == opt.steps) {
+      sim.start_sampling(50);
+      sim.start_surface_sampling(50);
+    }
+    particle_steps += static_cast<double>(sim.store().size());
+    sim.step();
+    if (s % 10 == 0)
+      history.row({sim.time(), static_cast<double>(sim.store().size()),
+                   static_cast<double>(sim.last_equilibrium_cells()), static_cast<double>(sim.last_collisions())});
+    progress.update(s + 1);
+  }
+  progress.finish();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // ---- cell fields (time averages) ----
+  const Sampler& sampler = sim.sampler();
+  std::vector<CellFields> f(sim.cell_count());
+  for (std::uint32_t c = 0; c < sim.cell_count(); ++c) f[c] = sampler.mean(c);
+  auto at = [&](int i, int j) -> const CellFields& { return f[static_cast<std::size_t>(i + nx * j)]; };
+  std::vector<double> xs(nx), rs(nr);
+  for (int i = 0; i < nx; ++i) xs[i] = (i + 0.5) * opt.cell;
+  for (int j = 0; j < nr; ++j) rs[j] = (j + 0.5) * opt.cell;
+
+  // VTK with r along x and the height along y (ParaView shows the meridian plane upright).
+  int gas_cells = 0, coarse_cells = 0;
+  double worst_ratio = 0;
+  {
+    std::vector<double> vx(nr + 1), vy(nx + 1), vz{0.0, opt.cell};
+    for (int j = 0; j <= nr; ++j) vx[j] = j * opt.cell;
+    for (int i = 0; i <= nx; ++i) vy[i] = i * opt.cell;
+    std::vector<double> rho, nd, t_tr, t_all, q, knudsen;
+    Array3X u(3, static_cast<Index>(nx) * nr);
+    Index k = 0;
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nr; ++j, ++k) {
+        const CellFields& c = at(i, j);
+        nd.push_back(c.number_density);
+        rho.push_back(c.mass_density);
+        t_tr.push_back(c.t_tr);
+        t_all.push_back(c.temperature);
+        q.push_back(c.dynamic_pressure);
+        const double lambda = c.number_density > 0 && c.t_tr > 0 ? vhs_mean_free_path(gas[0], c.number_density, c.t_tr)
+                                                                 : std::numeric_limits<double>::infinity();
+        knudsen.push_back(opt.cell / lambda);
+        if (c.number_density > 0) {
+          ++gas_cells;
+          if (opt.cell > lambda) ++coarse_cells;
+          worst_ratio = std::max(worst_ratio, opt.cell / lambda);
+        }
+        u.col(k) = Vec3(c.velocity[1], c.velocity[0], c.velocity[2]);  // (radial, vertical, azimuthal)
+      }
+    io::write_vtk_rectilinear_cells(opt.out + "_fields.vtk", vx, vy, vz,
+                                    io::VtkFields{}
+                                        .scalar("number_density", nd)
+                                        .scalar("mass_density", rho)
+                                        .vector("velocity", u)
+                                        .scalar("t_tr", t_tr)
+                                        .scalar("t_overall", t_all)
+                                        .scalar("dynamic_pressure", q)
+                                        .scalar("cell_over_mean_free_path", knudsen),
+                                    "regolith plume_impingement: r along x, height along y");
+    io::CsvWriter csv(opt.out + "_fields.csv", {"r_m", "height_m", "number_density", "mass_density", "u_radial",
+                                                "u_vertical", "t_tr", "t_overall", "dynamic_pressure"});
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nr; ++j) {
+        const CellFields& c = at(i, j);
+        csv.row({rs[j], xs[i], c.number_density, c.mass_density, c.velocity[1], c.velocity[0], c.t_tr, c.temperature,
+                 c.dynamic_pressure});
+      }
+  }
+
+  // ---- surface profiles: wall sampling, and the dynamic pressure 10 cm above the surface ----
+  const SurfaceSampler& surface = sim.surface_sampler();
+  double peak_q10 = 0, peak_q10_r = 0, peak_p = 0;
+  {
+    io::CsvWriter csv(opt.out + "_surface.csv", {"r_m", "pressure_pa", "pressure_err", "shear_pa", "shear_err",
+                                                 "heat_flux_w_m2", "heat_flux_err", "dynamic_pressure_10cm_pa"});
+    for (int j = 0; j < nr; ++j) {
+      const SurfaceFields s = surface.fields(static_cast<std::uint32_t>(j));
+      std::vector<double> column(nx);
+      for (int i = 0; i < nx; ++i) column[i] = at(i, j).dynamic_pressure;
+      const double q10 = interpolate(xs, column, 0.1);
+      if (q10 > peak_q10) peak_q10 = q10, peak_q10_r = rs[j];
+      peak_p = std::max(peak_p, s.pressure);
+      csv.row({rs[j], s.pressure, s.pressure_error, s.shear_stress, s.shear_stress_error, s.heat_flux,
+               s.heat_flux_error, q10});
+    }
+  }
+
+  // ---- the reference's extraction lines (Figs. 17, 20-23): r = 15, 35 m; 1.5, 3.5 m below the exit ----
+  const std::vector<std::string> line_columns{"position_m", "number_density", "mass_density", "u_radial",
+                                              "u_vertical", "t_tr",           "t_overall",    "dynamic_pressure"};
+  auto row_of = [](double pos, const CellFields& c) {
+    return std::vector<double>{pos,           c.number_density, c.mass_density, c.velocity[1],
+                               c.velocity[0], c.t_tr,           c.temperature,  c.dynamic_pressure};
+  };
+  std::vector<std::string> written;
+  for (double radius : {15.0, 35.0}) {
+    if (radius >= opt.radius) continue;
+    const int j = std::min(nr - 1, static_cast<int>(radius / opt.cell));
+    const std::string path = opt.out + "_line_r" + std::to_string(static_cast<int>(radius)) + ".csv";
+    io::CsvWriter csv(path, line_columns);
+    for (int i = 0; i < nx; ++i) csv.row(row_of(exit_height - xs[i], at(i, j)));  // depth below the exit
+    written.push_back(path);
+  }
+  for (double depth : {1.5, 3.5}) {
+    const int i = std::min(nx - 1, static_cast<int>((exit_height - depth) / opt.cell));
+    char name[64];
+    std::snprintf(name, sizeof name, "_line_depth%.1f.csv", depth);
+    io::CsvWriter csv(opt.out + name, line_columns);
+    for (int j = 0; j < nr; ++j) csv.row(row_of(rs[j], at(i, j)));
+    written.push_back(opt.out + name);
+  }
+
+  // ---- shock stand-off on the axis: the largest drop of the axial velocity between cells ----
+  double standoff = 0, steepest = 0, peak_q35 = 0, peak_q35_r = 0;
+  for (int i = 1; i < nx; ++i) {
+    if (xs[i] > exit_height) break;
+    const double du = std::abs(at(i, 0).velocity[0]) - std::abs(at(i - 1, 0).velocity[0]);
+    if (du > steepest) steepest = du, standoff = 0.5 * (xs[i] + xs[i - 1]);
+  }
+  {
+    const int i = std::min(nx - 1, static_cast<int>((exit_height - 3.5) / opt.cell));
+    for (int j = 0; j < nr; ++j)
+      if (at(i, j).dynamic_pressure > peak_q35) peak_q35 = at(i, j).dynamic_pressure, peak_q35_r = rs[j];
+  }
+
+  // ---- plots ----
+  const std::string o = opt.out;
+  const bool plotted = io::run_gnuplot(
+      o + "_plots.gp",
+      "set terminal pngcairo size 1200,500 noenhanced\nset datafile separator ','\n"
+      "set xlabel 'distance from the centreline r [m]'\nset ylabel 'height above the surface [m]'\n"
+      "set view map\nset size ratio -1\nset xrange [0:12]\n"
+      "set output '" +
+          o +
+          "_density.png'\nset logscale cb\nset title 'number density [1/m^3]'\n"
+          "plot '" +
+          o +
+          "_fields.csv' every ::1 using 1:2:($3>0?$3:1/0) with image notitle\nunset logscale cb\n"
+          "set output '" +
+          o +
+          "_velocity.png'\nset title 'vertical velocity [m/s]'\n"
+          "plot '" +
+          o +
+          "_fields.csv' every ::1 using 1:2:6 with image notitle\n"
+          "set output '" +
+          o +
+          "_temperature.png'\nset title 'translational temperature [K]'\n"
+          "plot '" +
+          o +
+          "_fields.csv' every ::1 using 1:2:7 with image notitle\n"
+          "set output '" +
+          o +
+          "_dynamic_pressure.png'\nset title 'dynamic pressure [Pa]'\n"
+          "plot '" +
+          o +
+          "_fields.csv' every ::1 using 1:2:9 with image notitle\n"
+          "set size noratio\nset xrange [*:*]\nset terminal pngcairo size 900,600 noenhanced\n"
+          "set output '" +
+          o +
+          "_surface.png'\nset title 'surface loads'\nset ylabel 'Pa'\nset logscale y\n"
+          "set key top right\nset xlabel 'r [m]'\n"
+          "plot '" +
+          o +
+          "_surface.csv' every ::1 using 1:2 with lines title 'pressure', '' every ::1 using 1:(abs($4)) "
+          "with lines title '|shear stress|', '' every ::1 using 1:8 with lines title 'dynamic pressure 10 cm above'\n"
+          "unset logscale y\n"
+          "set output '" +
+          o +
+          "_depth3.5.png'\nset title 'dynamic pressure 3.5 m below the exit (Fig. 12 inset 1)'\n"
+          "set ylabel 'Pa'\nplot '" +
+          o + "_line_depth3.5.csv' every ::1 using 1:8 with lines notitle\n");
+
+  std::printf("%d steps (%.1f ms of flow, sampled over the last %d), %.2f s wall, %.3e particle-steps/s\n",
+              opt.steps + opt.sample, 1e3 * sim.time(), opt.sample, wall, particle_steps / wall);
+  std::printf("molecules at the end: %zu; equilibrium-limited cells in the last step: %llu of %u\n", sim.store().size(),
+              static_cast<unsigned long long>(sim.last_equilibrium_cells()), sim.cell_count());
+  std::printf("resolution: %d of %d cells holding gas are larger than the local mean free path (worst: %.0f times)\n",
+              coarse_cells, gas_cells, worst_ratio);
+  std::printf(
+      "shock on the axis (steepest drop of the axial velocity): %.2f m above the surface, %.2f m below the exit"
+      " (reference Fig. 9: bow shock from 2.7 m below the exit)\n",
+      standoff, exit_height - standoff);
+  std::printf("peak surface pressure %.1f Pa; dynamic pressure 10 cm above the surface peaks at r = %.2f m (%.1f Pa)\n",
+              peak_p, peak_q10_r, peak_q10);
+  std::printf("dynamic pressure 3.5 m below the exit peaks at r = %.2f m (%.1f Pa)\n", peak_q35_r, peak_q35);
+  std::printf("wrote %s_fields.vtk, %s_fields.csv, %s_surface.csv, %s_history.csv", o.c_str(), o.c_str(), o.c_str(),
+              o.c_str());
+  for (const auto& w : written) std::printf(", %s", w.c_str());
+  std::printf("%s\n", plotted ? ", and PNG plots" : " (gnuplot not found: no PNG)");
+}
