@@ -6,5 +6,6 @@
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/progress.hpp"
 #include "regolith/core/random.hpp"
+#include "regolith/core/statistics.hpp"
 #include "regolith/core/table.hpp"
 #include "regolith/version.hpp"

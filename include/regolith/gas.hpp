@@ -3,6 +3,7 @@
 #include "regolith/core.hpp"
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/boundary.hpp"
+#include "regolith/gas/checkpoint.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
 #include "regolith/gas/free_molecular_flows.hpp"

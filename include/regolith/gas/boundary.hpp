@@ -34,6 +34,7 @@ struct ExitEvent {
   int face;                ///< face id of the boundary (2 axis + side)
   double mass;             ///< [kg]
   double energy;           ///< translational + rotational [J]
+  double weight = 1.0;     ///< relative weight w of the molecule (radial weighting)
 };
 
 /// What one thread records during a move; merged in molecule order after it.
@@ -66,6 +67,7 @@ struct MoveContext {
   bool axisymmetric;
   BoundaryEvents* events;
   std::uint32_t element_offset = 0;  ///< first surface element of the boundary being applied
+  double weight = 1.0;               ///< relative weight w the molecule flew with (radial weighting)
   std::optional<Rng> rng_{};
   /// The molecule's random stream this step, keyed by (seed, step, molecule): thread-count independent.
   Rng& rng() {

@@ -52,17 +52,23 @@ struct DsmcSettings {
   std::uint64_t seed = 1;
 };
 
-/// Simulated molecules (not multiplied by F_N) with their mass and energy that crossed a boundary.
+/// Simulated molecules (not multiplied by F_N) with their mass and energy that crossed a
+/// boundary, and the sum of their relative weights (F_N * weight real molecules; equal to
+/// molecules without radial weighting).
 struct BoundaryFlow {
   std::uint64_t molecules = 0;
   double mass = 0.0;    ///< [kg]
   double energy = 0.0;  ///< translational + rotational [J]
-  void add(double m, double e) noexcept {
+  double weight = 0.0;  ///< sum of the relative weights w
+  void add(double m, double e, double w = 1.0) noexcept {
     ++molecules;
     mass += m;
     energy += e;
+    weight += w;
   }
 };
+
+struct CheckpointAccess;  // checkpoint.hpp: reads and restores the run state
 
 namespace detail {
 template <class G>
@@ -85,6 +91,7 @@ struct GasTotals {
 
 template <GasGrid Grid, CollisionModel Model, InternalExchange Exchange, Boundary... Bounds>
 class Dsmc {
+  friend struct CheckpointAccess;
   static constexpr bool axisymmetric_ = detail::is_axisymmetric<Grid>();
   static constexpr bool has_sources_ = (Source<Bounds> || ...);
   static constexpr bool has_molecule_bounds_ = (MoleculeBoundary<Bounds> || ...);
@@ -111,20 +118,31 @@ class Dsmc {
     ntc_.assign(ncells_, NtcCell{});
     collisions_.assign(ncells_, 0);
     events_.resize(static_cast<std::size_t>(std::max(1, max_threads())));
+    if constexpr (weighted_) {
+      emit_weight_ = 1.0;
+      for (std::uint32_t c = 0; c < ncells_; ++c) emit_weight_ = std::min(emit_weight_, grid_.weight_factor(c));
+    }
     if constexpr (has_sources_) {
+      double t_source = 0;
       std::apply(
-          [&](const auto&... b) {
+          [&](auto&... b) {
             (
                 [&] {
-                  if constexpr (Source<std::decay_t<decltype(b)>>) source_species_.push_back(species_of_mass(b.mass()));
+                  if constexpr (Source<std::decay_t<decltype(b)>>) {
+                    source_species_.push_back(species_of_mass(b.mass()));
+                    source_weight_.push_back(bind_weight_zones(b) ? 1.0 : emit_weight_);
+                    if constexpr (requires { b.rings(); })
+                      for (const auto& st : b.rings()) t_source = std::max(t_source, st.temperature);
+                    else if constexpr (requires { b.state().temperature; })
+                      t_source = std::max(t_source, b.state().temperature);
+                  }
                 }(),
                 ...);
           },
           bounds_);
-    }
-    if constexpr (weighted_) {
-      emit_weight_ = 1.0;
-      for (std::uint32_t c = 0; c < ncells_; ++c) emit_weight_ = std::min(emit_weight_, grid_.weight_factor(c));
+      // A flow filled only by its sources must offer collision candidates from the start:
+      // (sigma g)_max of the hottest source (NTC raises it where the flow needs more).
+      if (t_source > 0) reset_sigma_g_max(t_source);
     }
     sort();
   }
@@ -339,7 +357,6 @@ class Dsmc {
   // ---- surface sampling and boundary statistics ----
   /// Starts (or restarts) sampling the surface elements of the walls (BoxWalls::surface_elements).
   void start_surface_sampling(int batch_steps = 50) {
-    require(!weighted_ || !radially_weighted(), "surface sampling with radial weighting is not supported yet");
     std::vector<SurfaceSampler::Element> all;
     element_offsets_.clear();
     std::apply(
@@ -372,6 +389,7 @@ class Dsmc {
       t.molecules += f.molecules;
       t.mass += f.mass;
       t.energy += f.energy;
+      t.weight += f.weight;
     }
     return t;
   }
@@ -421,6 +439,27 @@ class Dsmc {
     else
       return false;
   }
+  // A disk centred on the axis of a radially weighted axisymmetric grid, facing along it,
+  // emits each radial cell's share at that cell's weight (no emission wasted on thinning).
+  template <class S>
+  bool bind_weight_zones(S& source) const {
+    if constexpr (axisymmetric_ && weighted_ && requires { source.set_radial_weights({}, {}); }) {
+      if (!radially_weighted()) return true;  // all weights 1
+      const Vec3 c = source.centre(), nrm = source.normal();
+      if (std::hypot(c[1], c[2]) > 1e-12 * std::max(1.0, source.radius()) || std::abs(std::abs(nrm[0]) - 1.0) > 1e-12)
+        return false;
+      const int nx = grid_.cells()[0], nr = grid_.cells()[1];
+      std::vector<double> edges(static_cast<std::size_t>(nr) + 1), weights(static_cast<std::size_t>(nr));
+      for (int j = 0; j <= nr; ++j) edges[static_cast<std::size_t>(j)] = j * grid_.radial_spacing();
+      for (int j = 0; j < nr; ++j)
+        weights[static_cast<std::size_t>(j)] = grid_.weight_factor(static_cast<std::uint32_t>(j * nx));
+      source.set_radial_weights(edges, weights);
+      return true;
+    } else {
+      (void)source;
+      return !weighted_ || !radially_weighted();
+    }
+  }
   int species_of_mass(double mass) const {
     for (std::size_t s = 0; s < mixture_.size(); ++s)
       if (std::abs(mixture_[s].mass / mass - 1.0) < 1e-9) return static_cast<int>(s);
@@ -432,17 +471,18 @@ class Dsmc {
   void emit() {
     n_old_ = store_.size();
     fractions_.clear();
+    emitted_weights_.clear();
     std::size_t k = 0, src = 0;
-    const double w_emit = settings_.weight * emit_weight_;
     std::apply(
         [&](const auto&... b) {
           (
               [&] {
                 if constexpr (Source<std::decay_t<decltype(b)>>) {
                   const int s = source_species_[src];
+                  const double base = source_weight_[src];
                   const Species& sp = mixture_[static_cast<std::size_t>(s)];
                   Rng rng(settings_.seed, (std::uint64_t{1} << 60) + static_cast<std::uint64_t>(step_), k);
-                  b.emit(settings_.time_step, w_emit, rng, [&](const Emitted& e) {
+                  b.emit(settings_.time_step, settings_.weight * base, rng, [&](const Emitted& e) {
                     Molecule m;
                     for (int d = 0; d < 3; ++d) {
                       m.x[d] = e.position[d];
@@ -456,9 +496,10 @@ class Dsmc {
                       if constexpr (requires { b.state_at(e.position); }) t = b.state_at(e.position).temperature;
                       m.e_rot = constants::boltzmann * t * gamma_variate(rng, sp.rotational_dof);
                     }
-                    inflow_.add(sp.mass, 0.5 * sp.mass * e.velocity.squaredNorm() + m.e_rot);
+                    inflow_.add(sp.mass, 0.5 * sp.mass * e.velocity.squaredNorm() + m.e_rot, base * e.weight);
                     store_.insert(m);
                     fractions_.push_back(e.remaining_fraction);
+                    if constexpr (weighted_) emitted_weights_.push_back(base * e.weight);
                   });
                   ++src;
                 }
@@ -499,6 +540,10 @@ class Dsmc {
       if (!std::isfinite(xi[0] + xi[1] + xi[2])) bad = std::max(bad, i);
       const int s = store_.species(i);
       const Species& sp = mixture_[static_cast<std::size_t>(s)];
+      // The weight the molecule flew with: its cell's, or the one it was emitted at.
+      double w_from = 1.0;
+      if constexpr (weighted_)
+        w_from = i < n_old ? grid_.weight_factor(old_cell) : emitted_weights_[static_cast<std::size_t>(i - n_old)];
       MoveContext ctx{xi,
                       vi,
                       store_.rotational_energy(i),
@@ -510,6 +555,7 @@ class Dsmc {
                       step_,
                       axisymmetric_,
                       &events_[static_cast<std::size_t>(thread_index())]};
+      ctx.weight = w_from;
       std::size_t k = 0;
       const bool keep = std::apply(
           [&](const auto&... b) {
@@ -534,7 +580,6 @@ class Dsmc {
       const std::uint32_t c = grid_.cell_of(xi[0], xi[1], xi[2]);
       cell[i] = c;
       if constexpr (weighted_) {
-        const double w_from = i < n_old ? grid_.weight_factor(old_cell) : emit_weight_;
         const double w_to = grid_.weight_factor(c);
         if (w_from != w_to) {
           const int copies = Grid::weighting_copies(w_from, w_to, ctx.rng());
@@ -560,7 +605,7 @@ class Dsmc {
     }
     const auto by_molecule = [](const auto& a, const auto& b) { return a.molecule < b.molecule; };
     std::stable_sort(exits.begin(), exits.end(), by_molecule);
-    for (const auto& e : exits) outflow_.at(static_cast<std::size_t>(e.face)).add(e.mass, e.energy);
+    for (const auto& e : exits) outflow_.at(static_cast<std::size_t>(e.face)).add(e.mass, e.energy, e.weight);
     if (surface_) {
       std::vector<HitLog> logs;
       logs.reserve(events_.size());
@@ -575,6 +620,7 @@ class Dsmc {
       clones_ += static_cast<std::uint64_t>(extra);
     }
     fractions_.clear();
+    emitted_weights_.clear();
     n_old_ = store_.size();
   }
 
@@ -631,6 +677,8 @@ class Dsmc {
   std::vector<BoundaryEvents> events_;
   std::vector<double> fractions_;
   std::vector<int> source_species_;
+  std::vector<double> source_weight_;    // relative weight each source emits at (1 when zoned)
+  std::vector<double> emitted_weights_;  // relative weight of each molecule emitted this step
   std::vector<std::uint32_t> element_offsets_;
   Index n_old_ = 0;
   double emit_weight_ = 1.0;

@@ -9,11 +9,13 @@
 // a random draw), with velocities from the flux-weighted distribution (Rng::flux_maxwellian)
 // - the distribution of molecules that cross, not of molecules at rest in the volume - and
 // start times spread uniformly over the step. The nozzle exit of the plume stage is a disk
-// with a uniform state or a radial profile (n, U, T versus radius).
+// with a uniform state or a radial profile (n, U, T versus radius); an annulus of it is a
+// ring band of an axisymmetric end face; FaceInflow is a rectangle on a box face.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <vector>
 
@@ -21,6 +23,7 @@
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/core/random.hpp"
+#include "regolith/gas/grid.hpp"
 
 namespace regolith::gas {
 
@@ -56,23 +59,33 @@ struct InflowState {
   Vec3 velocity;          ///< drift [m/s]
 };
 
-/// A molecule emitted this step: where it crosses, its velocity, and the fraction of the
-/// step it has left to move (uniform in (0, 1]).
+/// A molecule emitted this step: where it crosses, its velocity, the fraction of the step
+/// it has left to move (uniform in (0, 1]) and its weight relative to the weight passed to
+/// emit (1 unless the source was given radial weight zones).
 struct Emitted {
   Vec3 position;
   Vec3 velocity;
   double remaining_fraction;
+  double weight = 1.0;
 };
 
-/// A disk-shaped inflow (a nozzle exit): centre, unit normal into the domain, radius, and
-/// the exit state as a function of radius (a single entry = uniform). Radial profiles are
-/// piecewise constant on equal-width rings r_i = (i + 1/2) R / N.
+/// A disk-shaped inflow (a nozzle exit), or an annulus inner_radius <= r <= radius (a ring
+/// band of an axisymmetric end face): centre, unit normal into the domain, radius, and the
+/// exit state as a function of radius (a single entry = uniform). Radial profiles are
+/// piecewise constant on equal-width rings of [inner_radius, radius].
+///
+/// Radial weight zones (set_radial_weights, done by the DSMC engine on a radially weighted
+/// axisymmetric grid for a disk centred on the axis): each ring is split at the zone edges
+/// and a segment of relative weight w emits Gamma A dt / (F_N w) molecules of weight w, so
+/// molecules are born at the weight of the cell they enter and the real flux is unchanged.
 class DiskInflow {
  public:
-  DiskInflow(const Vec3& centre, const Vec3& inward_normal, double radius, std::vector<InflowState> rings, double mass)
+  DiskInflow(const Vec3& centre, const Vec3& inward_normal, double radius, std::vector<InflowState> rings, double mass,
+             double inner_radius = 0.0)
       : centre_(centre),
         normal_(inward_normal.normalized()),
         radius_(require_positive("radius", radius)),
+        inner_(require_in_range("inner_radius [m]", inner_radius, 0.0, radius * (1.0 - 1e-12))),
         rings_(std::move(rings)),
         mass_(require_positive("mass", mass)) {
     require(!rings_.empty(), "DiskInflow needs at least one radial state");
@@ -80,22 +93,46 @@ class DiskInflow {
     const Vec3 helper = std::abs(normal_.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
     t1_ = normal_.cross(helper).normalized();
     t2_ = normal_.cross(t1_);
-    const double dr = radius_ / static_cast<double>(rings_.size());
-    rate_.reserve(rings_.size());
-    for (std::size_t i = 0; i < rings_.size(); ++i) {
-      const auto& st = rings_[i];
+    for (const auto& st : rings_) {
       require_positive("ring temperature", st.temperature);
-      const double r0 = dr * static_cast<double>(i), r1 = r0 + dr;
-      const double area = std::numbers::pi * (r1 * r1 - r0 * r0);
-      rate_.push_back(inflow_number_flux(st.number_density, st.temperature, mass_, st.velocity, normal_) * area);
+      flux_.push_back(inflow_number_flux(st.number_density, st.temperature, mass_, st.velocity, normal_));
     }
+    set_radial_weights({}, {});
   }
 
   /// Real molecules per second entering through the disk.
   [[nodiscard]] double number_rate() const noexcept {
     double s = 0.0;
-    for (double r : rate_) s += r;
+    for (const auto& g : segments_) s += g.rate;
     return s;
+  }
+
+  /// Splits the emission into zones of relative weight: zone j is edges[j] <= r < edges[j+1]
+  /// with weight weights[j] (edges.size() == weights.size() + 1; radii beyond the last edge
+  /// take the last weight). Empty lists: one weight 1 everywhere.
+  void set_radial_weights(const std::vector<double>& edges, const std::vector<double>& weights) {
+    require(edges.empty() ? weights.empty() : edges.size() == weights.size() + 1,
+            "radial weight zones: edges must number one more than weights");
+    require(std::is_sorted(edges.begin(), edges.end()), "radial weight zone edges must be increasing");
+    for (const double w : weights) require_positive("radial zone weight", w);
+    const auto zone_weight = [&](double r) {
+      if (weights.empty()) return 1.0;
+      const auto j = std::upper_bound(edges.begin(), edges.end(), r) - edges.begin() - 1;
+      return weights[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(j, 0, std::ssize(weights) - 1))];
+    };
+    segments_.clear();
+    const double dr = (radius_ - inner_) / static_cast<double>(rings_.size());
+    for (std::size_t i = 0; i < rings_.size(); ++i) {
+      const double r0 = inner_ + dr * static_cast<double>(i), r1 = i + 1 == rings_.size() ? radius_ : r0 + dr;
+      std::vector<double> cuts{r0};
+      for (const double e : edges)
+        if (e > r0 && e < r1) cuts.push_back(e);
+      cuts.push_back(r1);
+      for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+        const double lo = cuts[k], hi = cuts[k + 1];
+        segments_.push_back({lo, hi, flux_[i] * std::numbers::pi * (hi * hi - lo * lo), zone_weight(0.5 * (lo + hi)), i});
+      }
+    }
   }
 
   /// Emits this step's simulated molecules (weight F_N) over time step dt, calling
@@ -104,21 +141,20 @@ class DiskInflow {
   template <class Add>
   std::size_t emit(double dt, double weight, Rng& rng, Add&& add) const {
     std::size_t count = 0;
-    const double dr = radius_ / static_cast<double>(rings_.size());
-    for (std::size_t i = 0; i < rings_.size(); ++i) {
-      const double expected = rate_[i] * dt / weight;
+    for (const auto& g : segments_) {
+      const double expected = g.rate * dt / (weight * g.weight);
       auto n = static_cast<std::size_t>(expected);
       if (rng.uniform() < expected - static_cast<double>(n)) ++n;
-      const double r0 = dr * static_cast<double>(i), r1 = r0 + dr;
-      const auto& st = rings_[i];
+      const auto& st = rings_[g.ring];
       for (std::size_t k = 0; k < n; ++k) {
-        // Uniform in area within the ring.
-        const double r = std::sqrt(r0 * r0 + (r1 * r1 - r0 * r0) * rng.uniform());
+        // Uniform in area within the segment.
+        const double r = std::sqrt(g.r0 * g.r0 + (g.r1 * g.r1 - g.r0 * g.r0) * rng.uniform());
         const double phi = 2.0 * std::numbers::pi * rng.uniform();
         Emitted e;
         e.position = centre_ + r * (std::cos(phi) * t1_ + std::sin(phi) * t2_);
         e.velocity = rng.flux_maxwellian(st.temperature, mass_, st.velocity, normal_);
         e.remaining_fraction = rng.uniform_pos();
+        e.weight = g.weight;
         add(e);
       }
       count += n;
@@ -130,21 +166,85 @@ class DiskInflow {
   [[nodiscard]] const InflowState& state_at(const Vec3& position) const noexcept {
     const Vec3 d = position - centre_;
     const double r = (d - d.dot(normal_) * normal_).norm();
-    const auto i = static_cast<std::size_t>(r / radius_ * static_cast<double>(rings_.size()));
+    const double u = std::max(0.0, (r - inner_) / (radius_ - inner_));
+    const auto i = static_cast<std::size_t>(u * static_cast<double>(rings_.size()));
     return rings_[std::min(i, rings_.size() - 1)];
   }
   [[nodiscard]] double mass() const noexcept { return mass_; }
   [[nodiscard]] const Vec3& centre() const noexcept { return centre_; }
   [[nodiscard]] const Vec3& normal() const noexcept { return normal_; }
   [[nodiscard]] double radius() const noexcept { return radius_; }
+  [[nodiscard]] double inner_radius() const noexcept { return inner_; }
   [[nodiscard]] const std::vector<InflowState>& rings() const noexcept { return rings_; }
 
  private:
+  struct Segment {
+    double r0, r1;    ///< [m]
+    double rate;      ///< real molecules per second through the segment
+    double weight;    ///< relative weight of its molecules
+    std::size_t ring;  ///< the exit state it uses
+  };
   Vec3 centre_, normal_, t1_, t2_;
-  double radius_;
+  double radius_, inner_;
   std::vector<InflowState> rings_;
   double mass_;
-  std::vector<double> rate_;
+  std::vector<double> flux_;  // number flux of each ring [1/(m^2 s)]
+  std::vector<Segment> segments_;
+};
+
+/// A uniform inflow through an axis-aligned rectangle (a whole face of a Cartesian box or a
+/// part of one): the rectangle is a Box flat along the normal's axis, inward_normal is
+/// +-(unit axis). Emits Gamma A dt / F_N molecules a step, uniform in area, from the
+/// flux-weighted drifting Maxwellian.
+class FaceInflow {
+ public:
+  FaceInflow(const Box& rectangle, const Vec3& inward_normal, InflowState state, double mass)
+      : rect_(rectangle), normal_(inward_normal), state_(state), mass_(require_positive("mass", mass)) {
+    axis_ = -1;
+    for (int d = 0; d < 3; ++d)
+      if (std::abs(std::abs(inward_normal[d]) - 1.0) < 1e-12) axis_ = d;
+    require(axis_ >= 0 && std::abs(inward_normal.norm() - 1.0) < 1e-12,
+            "FaceInflow inward_normal must be a unit vector along a coordinate axis");
+    require(rect_.lower[axis_] == rect_.upper[axis_], "FaceInflow rectangle must be flat along the normal's axis");
+    area_ = 1.0;
+    for (int d = 0; d < 3; ++d)
+      if (d != axis_) area_ *= require_positive("FaceInflow rectangle side [m]", rect_.upper[d] - rect_.lower[d]);
+    require_positive("inflow temperature [K]", state.temperature);
+    rate_ = inflow_number_flux(state.number_density, state.temperature, mass_, state.velocity, normal_) * area_;
+  }
+
+  /// Real molecules per second entering through the rectangle.
+  [[nodiscard]] double number_rate() const noexcept { return rate_; }
+  [[nodiscard]] double area() const noexcept { return area_; }
+
+  template <class Add>
+  std::size_t emit(double dt, double weight, Rng& rng, Add&& add) const {
+    const double expected = rate_ * dt / weight;
+    auto n = static_cast<std::size_t>(expected);
+    if (rng.uniform() < expected - static_cast<double>(n)) ++n;
+    for (std::size_t k = 0; k < n; ++k) {
+      Emitted e;
+      for (int d = 0; d < 3; ++d)
+        e.position[d] = d == axis_ ? rect_.lower[d] : rect_.lower[d] + (rect_.upper[d] - rect_.lower[d]) * rng.uniform();
+      e.velocity = rng.flux_maxwellian(state_.temperature, mass_, state_.velocity, normal_);
+      e.remaining_fraction = rng.uniform_pos();
+      add(e);
+    }
+    return n;
+  }
+  [[nodiscard]] const InflowState& state_at(const Vec3&) const noexcept { return state_; }
+  [[nodiscard]] const InflowState& state() const noexcept { return state_; }
+  [[nodiscard]] double mass() const noexcept { return mass_; }
+  [[nodiscard]] const Box& rectangle() const noexcept { return rect_; }
+  [[nodiscard]] const Vec3& normal() const noexcept { return normal_; }
+
+ private:
+  Box rect_;
+  Vec3 normal_;
+  InflowState state_;
+  double mass_;
+  int axis_ = 0;
+  double area_ = 0, rate_ = 0;
 };
 
 }  // namespace regolith::gas

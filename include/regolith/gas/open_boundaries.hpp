@@ -60,6 +60,10 @@ class BoxWalls {
 
   BoxWalls& vacuum(int axis, Side side) { return set(axis, side, FaceSpec{Kind::vacuum}); }
   BoxWalls& specular(int axis, Side side) { return set(axis, side, FaceSpec{Kind::specular}); }
+  /// A symmetry plane: the flow's mirror image beyond it is what would cross back, so a
+  /// molecule crossing it is replaced by its mirror image - specular reflection (Bird 1994,
+  /// section 11.2). Unlike a wall it records no surface hits and no exits.
+  BoxWalls& symmetry(int axis, Side side) { return specular(axis, side); }
   /// A wall at temperature [K] moving with wall_velocity [m/s] (tangential), sampled on
   /// `bins` elements of equal width along bin_axis (axisymmetric: equal radial width).
   BoxWalls& wall(int axis, Side side, double temperature, const Vec3& wall_velocity = Vec3::Zero(), int bins = 1,
@@ -186,7 +190,7 @@ class BoxWalls {
     return *this;
   }
   bool leave(MoveContext& m, int face) const {
-    m.events->exits.push_back({m.molecule, face, m.mass, m.energy()});
+    m.events->exits.push_back({m.molecule, face, m.mass, m.energy(), m.weight});
     return false;
   }
   void log_hit(MoveContext& m, const FaceSpec& f, const double* p, Vec3 v_in, Vec3 v_out, double e_in,
@@ -211,7 +215,7 @@ class BoxWalls {
       coord = lo + extent * (((coord - lo) / extent) - std::floor((coord - lo) / extent));
     const int b = std::clamp(static_cast<int>((coord - lo) / width), 0, f.bins - 1);
     m.events->hits.add({m.molecule, m.element_offset + f.first_element + static_cast<std::uint32_t>(b), m.mass, v_in,
-                        v_out, e_in, e_out});
+                        v_out, e_in, e_out, m.weight});
   }
 
   Box box_;

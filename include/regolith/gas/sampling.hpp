@@ -25,6 +25,7 @@
 #include "regolith/core/constants.hpp"
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/statistics.hpp"
 #include "regolith/gas/particles.hpp"
 #include "regolith/gas/species.hpp"
 
@@ -215,8 +216,12 @@ class FieldModel {
   std::vector<std::vector<double>> theta_;
 };
 
+struct CheckpointAccess;  // checkpoint.hpp: saves and restores the accumulators
+
 /// Time-averaged fields over a window with batch-means standard errors.
 class Sampler {
+  friend struct CheckpointAccess;
+
  public:
   Sampler(FieldModel model, std::vector<double> volumes, double weight, double time_step, int batch_steps = 50)
       : model_(std::move(model)),
@@ -228,9 +233,7 @@ class Sampler {
     const auto n = volumes_.size();
     total_.assign(n, CellMoments{});
     batch_.assign(n, CellMoments{});
-    sum_.assign(n, {});
-    sum2_.assign(n, {});
-    batches_.assign(n, 0);
+    stats_ = BatchMeans(n * CellFields::field_count);
   }
 
   /// One step: the store sorted by cell (index) and the collisions of each cell this step.
@@ -260,17 +263,7 @@ class Sampler {
   /// Standard error of each field of a cell from the scatter of batch means (NaN with < 2 batches).
   [[nodiscard]] CellFields standard_error(std::size_t c) const {
     std::array<double, CellFields::field_count> e{};
-    const double b = batches_[c];
-    for (int k = 0; k < CellFields::field_count; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      if (b < 2) {
-        e[kk] = std::numeric_limits<double>::quiet_NaN();
-        continue;
-      }
-      const double mean = sum_[c][kk] / b;
-      const double var = std::max(0.0, (sum2_[c][kk] - b * mean * mean) / (b - 1.0));
-      e[kk] = std::sqrt(var / b);
-    }
+    for (std::size_t k = 0; k < e.size(); ++k) e[k] = stats_.standard_error(c * CellFields::field_count + k);
     return CellFields::from_values(e);
   }
   void reset() { *this = Sampler(model_, volumes_, weight_, dt_, batch_steps_); }
@@ -281,11 +274,7 @@ class Sampler {
     for (std::size_t c = 0; c < n; ++c) {
       if (batch_[c].count > 0) {
         const auto v = model_.fields(batch_[c], volumes_[c], weight_, batch_steps_, dt_).values();
-        for (std::size_t k = 0; k < v.size(); ++k) {
-          sum_[c][k] += v[k];
-          sum2_[c][k] += v[k] * v[k];
-        }
-        ++batches_[c];
+        stats_.add(c * CellFields::field_count, v);
       }
       total_[c].add(batch_[c]);
       batch_[c] = CellMoments{};
@@ -299,8 +288,7 @@ class Sampler {
   double weight_, dt_;
   int batch_steps_;
   std::vector<CellMoments> total_, batch_;
-  std::vector<std::array<double, CellFields::field_count>> sum_, sum2_;
-  std::vector<int> batches_;
+  BatchMeans stats_;  // field k of cell c is quantity c * field_count + k
   int steps_in_batch_ = 0;
   long long steps_total_ = 0, batches_done_ = 0;
 };

@@ -8,6 +8,8 @@
 //   pressure        p = F_N / (A t) sum m [ (v_in . n)_- + (v_out . n)_+ ]   (|normal momentum| in + out)
 //   shear stress    tau = F_N / (A t) sum m (v_in - v_out) . t_hat          (tangential momentum given to the wall)
 //   heat flux       q = F_N / (A t) sum [ (1/2 m v_in^2 + e_in) - (1/2 m v_out^2 + e_out) ]   (to the wall)
+// Under radial weighting each hit counts with its molecule's relative weight w (F_N w real
+// molecules), so the sums above carry a factor w per hit.
 // Recording order decides the floating-point sums: an engine running its move in
 // parallel records hits into a HitLog per thread and merges them in molecule order, so
 // the fields are bitwise the same for any thread count.
@@ -20,6 +22,7 @@
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/statistics.hpp"
 
 namespace regolith::gas {
 
@@ -30,6 +33,7 @@ struct SurfaceHit {
   double mass;                                   ///< [kg]
   Vec3 velocity_in, velocity_out;                ///< [m/s]
   double internal_in = 0.0, internal_out = 0.0;  ///< rotational + vibrational energy [J]
+  double weight = 1.0;  ///< relative weight w of the molecule (radial weighting: F_N w real molecules)
 };
 
 /// Hits collected by one thread during a move; merged in molecule order.
@@ -60,8 +64,12 @@ struct SurfaceFields {
   long long batches = 0;
 };
 
+struct CheckpointAccess;  // checkpoint.hpp: saves and restores the accumulators
+
 /// Flat surface elements (area, unit normal into the gas, unit tangent for the shear).
 class SurfaceSampler {
+  friend struct CheckpointAccess;
+
  public:
   struct Element {
     double area;   ///< [m^2]
@@ -82,8 +90,7 @@ class SurfaceSampler {
               "surface element normal and tangent must be unit vectors");
     }
     batch_.assign(elements_.size() * 4, 0.0);
-    sum_.assign(elements_.size() * 4, 0.0);
-    sum2_.assign(elements_.size() * 4, 0.0);
+    stats_ = BatchMeans(elements_.size() * 4);
   }
 
   /// Records one hit into the current batch (serial; call in a deterministic order).
@@ -91,11 +98,12 @@ class SurfaceSampler {
     require(h.element < elements_.size(), "surface hit names an element that does not exist");
     const Element& e = elements_[h.element];
     double* b = &batch_[4 * h.element];
-    b[0] += 1.0;
-    b[1] += h.mass * (std::max(0.0, -h.velocity_in.dot(e.normal)) + std::max(0.0, h.velocity_out.dot(e.normal)));
-    b[2] += h.mass * (h.velocity_in - h.velocity_out).dot(e.tangent);
-    b[3] += (0.5 * h.mass * h.velocity_in.squaredNorm() + h.internal_in) -
-            (0.5 * h.mass * h.velocity_out.squaredNorm() + h.internal_out);
+    const double w = h.weight;
+    b[0] += w;
+    b[1] += w * h.mass * (std::max(0.0, -h.velocity_in.dot(e.normal)) + std::max(0.0, h.velocity_out.dot(e.normal)));
+    b[2] += w * h.mass * (h.velocity_in - h.velocity_out).dot(e.tangent);
+    b[3] += w * ((0.5 * h.mass * h.velocity_in.squaredNorm() + h.internal_in) -
+                 (0.5 * h.mass * h.velocity_out.squaredNorm() + h.internal_out));
   }
   void record(const std::vector<SurfaceHit>& hits) {
     for (const auto& h : hits) record(h);
@@ -107,10 +115,8 @@ class SurfaceSampler {
     const double t = dt_ * batch_steps_;
     for (std::size_t i = 0; i < elements_.size(); ++i) {
       const double scale = weight_ / (elements_[i].area * t);
-      for (int k = 0; k < 4; ++k) {
-        const double value = batch_[4 * i + k] * scale;
-        sum_[4 * i + k] += value;
-        sum2_[4 * i + k] += value * value;
+      for (std::size_t k = 0; k < 4; ++k) {
+        stats_.add(4 * i + k, batch_[4 * i + k] * scale);
         batch_[4 * i + k] = 0.0;
       }
     }
@@ -118,19 +124,17 @@ class SurfaceSampler {
     steps_in_batch_ = 0;
   }
 
-  /// Averages over the completed batches (errors: sd of batch means / sqrt(batches)).
+  /// Averages over the completed batches (errors: sd of batch means / sqrt(batches), NaN
+  /// before the second batch).
   [[nodiscard]] SurfaceFields fields(std::uint32_t element) const {
     require(element < elements_.size(), "no such surface element");
     SurfaceFields f;
     f.batches = batches_;
     if (batches_ == 0) return f;
-    const double nb = static_cast<double>(batches_);
     double mean[4], err[4];
-    for (int k = 0; k < 4; ++k) {
-      mean[k] = sum_[4 * element + k] / nb;
-      const double var =
-          batches_ > 1 ? std::max(0.0, (sum2_[4 * element + k] / nb - mean[k] * mean[k]) * nb / (nb - 1)) : 0.0;
-      err[k] = std::sqrt(var / nb);
+    for (std::size_t k = 0; k < 4; ++k) {
+      mean[k] = stats_.mean(4 * element + k);
+      err[k] = stats_.standard_error(4 * element + k);
     }
     f.number_flux = mean[0];
     f.number_flux_error = err[0];
@@ -153,7 +157,8 @@ class SurfaceSampler {
   int batch_steps_;
   int steps_in_batch_ = 0;
   long long batches_ = 0;
-  std::vector<double> batch_, sum_, sum2_;
+  std::vector<double> batch_;
+  BatchMeans stats_;  // quantity 4 e + k: number flux, pressure, shear, heat flux of element e
 };
 
 }  // namespace regolith::gas
