@@ -15,5 +15,6 @@
 #include "regolith/gas/particles.hpp"
 #include "regolith/gas/sampling.hpp"
 #include "regolith/gas/species.hpp"
+#include "regolith/gas/steady_state.hpp"
 #include "regolith/gas/surface_sampling.hpp"
 #include "regolith/gas/wall_models.hpp"

@@ -148,5 +148,6 @@ class BoxBoundary {
 
 static_assert(PositionBoundary<BoxBoundary>);
 static_assert(Source<DiskInflow>);
+static_assert(Source<FaceInflow>);
 
 }  // namespace regolith::gas

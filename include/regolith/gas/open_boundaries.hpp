@@ -34,6 +34,16 @@ namespace regolith::gas {
 
 enum class Side { lower = 0, upper = 1 };
 
+namespace detail {
+template <class G>
+constexpr bool grid_is_axisymmetric() {
+  if constexpr (requires { G::axisymmetric; })
+    return G::axisymmetric;
+  else
+    return false;
+}
+}  // namespace detail
+
 /// Face id used in exit statistics: 2 axis + side (x lower 0, x upper 1, y/r lower 2, ...).
 [[nodiscard]] constexpr int face_id(int axis, Side side) noexcept { return 2 * axis + static_cast<int>(side); }
 
@@ -226,5 +236,21 @@ class BoxWalls {
 };
 
 static_assert(MoleculeBoundary<BoxWalls<Diffuse>>);
+
+/// A uniform inflow through a whole face of a Cartesian grid's box (3D, or 2D planar with
+/// its depth), into the domain. Pair it with a vacuum (or open) face of BoxWalls on the
+/// same face so that molecules flying back out leave there.
+template <GasGrid G>
+[[nodiscard]] FaceInflow face_inflow(const G& grid, int axis, Side side, const InflowState& state, double mass) {
+  static_assert(!detail::grid_is_axisymmetric<G>(),
+                "on an axisymmetric grid an end face is a DiskInflow (inner_radius for a ring band)");
+  require_in_range("face axis", axis, 0, G::dimension - 1);
+  Box rect = grid.bounds();
+  const double plane = side == Side::lower ? rect.lower[axis] : rect.upper[axis];
+  rect.lower[axis] = rect.upper[axis] = plane;
+  Vec3 normal = Vec3::Zero();
+  normal[axis] = side == Side::lower ? 1.0 : -1.0;
+  return FaceInflow(rect, normal, state, mass);
+}
 
 }  // namespace regolith::gas

@@ -1,0 +1,173 @@
+// Steady-state detection before time averaging (issue 4: "the molecule count and chosen
+// fields stop drifting within their noise"; Bird 1994, section 11.1: unsteady start, then
+// sampling once the flow is steady).
+//
+// SteadyStateDetector is fed once per step with a few scalars (the molecule count, the
+// kinetic energy, densities of chosen cells). It averages them over batches of
+// batch_steps steps and, over the last 2 W batch means (the window), fits a straight line
+// by least squares. The flow is declared steady when, for every quantity, the fitted slope
+// is within k standard errors of zero, the error coming from the scatter of the batch means
+// about the line: |b| <= k s / sqrt(S_xx), s^2 = sum r_i^2 / (2W - 2). A transient moves the
+// batch means along a trend larger than their scatter, so it fails the test; a stationary
+// series passes it with probability 1 - P(|t| > k) per quantity (0.997 at k = 3 for
+// Gaussian means). Batches must be longer than the correlation time of the quantity
+// (batch means nearly independent), or the scatter underestimates the noise and the test
+// is too strict - it then declares steady late, never early.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "regolith/core/eigen.hpp"
+#include "regolith/core/errors.hpp"
+
+namespace regolith::gas {
+
+struct SteadyStateSettings {
+  int batch_steps = 20;     ///< steps averaged into one batch mean
+  int window_batches = 10;  ///< W: the test fits the last 2 W batch means
+  double k_sigma = 3.0;     ///< slope allowed, in standard errors
+};
+
+class SteadyStateDetector {
+ public:
+  explicit SteadyStateDetector(std::size_t quantities, SteadyStateSettings settings = {})
+      : settings_(settings), batch_(quantities, 0.0), slope_(quantities, 0.0), slope_error_(quantities, 0.0) {
+    require(quantities > 0, "SteadyStateDetector needs at least one quantity");
+    require_in_range("batch_steps", settings.batch_steps, 1, 1e9);
+    require_in_range("window_batches", settings.window_batches, 2, 1e6);
+    require_positive("k_sigma", settings.k_sigma);
+  }
+
+  /// Feeds one step's values (one per quantity); returns steady().
+  bool add(std::span<const double> values) {
+    require(values.size() == batch_.size(), "SteadyStateDetector::add: one value per quantity");
+    for (std::size_t q = 0; q < values.size(); ++q) batch_[q] += values[q];
+    ++steps_;
+    if (++in_batch_ == settings_.batch_steps) close_batch();
+    return steady_;
+  }
+
+  /// Whether the last window passed the slope test (stays true once passed).
+  [[nodiscard]] bool steady() const noexcept { return steady_; }
+  /// Steps fed until the test first passed (-1 while not steady).
+  [[nodiscard]] long long steady_at_step() const noexcept { return steady_at_; }
+  [[nodiscard]] long long steps() const noexcept { return steps_; }
+  /// Slope of quantity q over the last window [per step] and its standard error (0 before a full window).
+  [[nodiscard]] double slope(std::size_t q) const noexcept { return slope_[q]; }
+  [[nodiscard]] double slope_error(std::size_t q) const noexcept { return slope_error_[q]; }
+  /// Batch means of the current window, oldest first (batch_means()[b][q]).
+  [[nodiscard]] const std::deque<std::vector<double>>& batch_means() const noexcept { return means_; }
+  [[nodiscard]] const SteadyStateSettings& settings() const noexcept { return settings_; }
+
+ private:
+  void close_batch() {
+    std::vector<double> m(batch_.size());
+    for (std::size_t q = 0; q < m.size(); ++q) {
+      m[q] = batch_[q] / settings_.batch_steps;
+      batch_[q] = 0.0;
+    }
+    in_batch_ = 0;
+    means_.push_back(std::move(m));
+    const auto n = static_cast<std::size_t>(2 * settings_.window_batches);
+    if (means_.size() > n) means_.pop_front();
+    if (means_.size() < n || steady_) return;
+    // Least-squares line through (b, mean_b), b = 0 .. n-1, centred on the window.
+    const double nd = static_cast<double>(n), xbar = 0.5 * (nd - 1.0);
+    const double sxx = nd * (nd * nd - 1.0) / 12.0;
+    bool all = true;
+    for (std::size_t q = 0; q < batch_.size(); ++q) {
+      double ybar = 0;
+      for (const auto& b : means_) ybar += b[q];
+      ybar /= nd;
+      double sxy = 0;
+      for (std::size_t b = 0; b < n; ++b) sxy += (static_cast<double>(b) - xbar) * (means_[b][q] - ybar);
+      const double slope = sxy / sxx;
+      double rss = 0;
+      for (std::size_t b = 0; b < n; ++b) {
+        const double r = means_[b][q] - ybar - slope * (static_cast<double>(b) - xbar);
+        rss += r * r;
+      }
+      const double se = std::sqrt(rss / (nd - 2.0) / sxx);
+      slope_[q] = slope / settings_.batch_steps;
+      slope_error_[q] = se / settings_.batch_steps;
+      if (!std::isfinite(slope) || std::abs(slope) > settings_.k_sigma * se) all = false;
+    }
+    if (all) {
+      steady_ = true;
+      steady_at_ = steps_;
+    }
+  }
+
+  SteadyStateSettings settings_;
+  std::vector<double> batch_;
+  std::deque<std::vector<double>> means_;
+  std::vector<double> slope_, slope_error_;
+  int in_batch_ = 0;
+  long long steps_ = 0, steady_at_ = -1;
+  bool steady_ = false;
+};
+
+/// What run_to_steady_state did.
+struct SteadyStateRun {
+  bool steady = false;   ///< false: max_steps ran out first (sampling was not started)
+  long long steps = 0;   ///< steps run by this call
+  std::vector<double> final_slopes, final_slope_errors;  ///< per quantity [per step], last window
+};
+
+/// The quantities run_to_steady_state watches each step: the real molecule count
+/// sum_i w_i (w the relative weight of the molecule's cell), the translational kinetic
+/// energy sum_i w_i m v^2 / 2 [J / F_N], and the molecule count of each probe cell.
+template <class Sim>
+std::vector<double> steady_state_probes(const Sim& sim, const std::vector<std::uint32_t>& probe_cells) {
+  const auto& st = sim.store();
+  const auto& mix = sim.mixture();
+  std::vector<int> slot(sim.cell_count(), -1);
+  for (std::size_t k = 0; k < probe_cells.size(); ++k) slot.at(probe_cells[k]) = static_cast<int>(k);
+  std::vector<double> out(2 + probe_cells.size(), 0.0);
+  for (Index i = 0; i < st.size(); ++i) {
+    const std::uint32_t c = st.cell(i);
+    if (c >= sim.cell_count()) continue;  // removed, not yet dropped by a sort
+    const double w = sim.weight_factor(c);
+    const double* v = st.velocity(i);
+    out[0] += w;
+    out[1] += 0.5 * w * mix[static_cast<std::size_t>(st.species(i))].mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (slot[c] >= 0) out[2 + static_cast<std::size_t>(slot[c])] += 1.0;
+  }
+  return out;
+}
+
+/// Steps sim until the molecule count, kinetic energy and the probe cells' counts are steady
+/// (SteadyStateDetector), at most max_steps steps; then, if steady, starts cell sampling
+/// with sample_batch_steps (and surface sampling too when surface_sampling is set). Check
+/// the returned flag: when max_steps ran out the flow was not steady and nothing is sampled.
+template <class Sim>
+[[nodiscard]] SteadyStateRun run_to_steady_state(Sim& sim, long long max_steps, SteadyStateSettings settings = {},
+                                                 const std::vector<std::uint32_t>& probe_cells = {},
+                                                 int sample_batch_steps = 50, bool surface_sampling = false) {
+  require_in_range("max_steps", static_cast<double>(max_steps), 1, 1e15);
+  SteadyStateDetector detector(2 + probe_cells.size(), settings);
+  SteadyStateRun r;
+  while (r.steps < max_steps && !detector.steady()) {
+    sim.step();
+    ++r.steps;
+    detector.add(steady_state_probes(sim, probe_cells));
+  }
+  r.steady = detector.steady();
+  for (std::size_t q = 0; q < 2 + probe_cells.size(); ++q) {
+    r.final_slopes.push_back(detector.slope(q));
+    r.final_slope_errors.push_back(detector.slope_error(q));
+  }
+  if (r.steady) {
+    sim.start_sampling(sample_batch_steps);
+    if (surface_sampling) sim.start_surface_sampling(sample_batch_steps);
+  }
+  return r;
+}
+
+}  // namespace regolith::gas
