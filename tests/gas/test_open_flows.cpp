@@ -196,7 +196,9 @@ TEST_CASE(
   const double m = sim.mixture()[0].mass;
   sim.run(300);  // 3 transit times of the domain at U0
   sim.start_sampling(50);
-  sim.run(600);
+  // 900 steps: molecules born at a disk ring's own weight are cloned as they fly onto the
+  // axis, and correlated clones need more steps than thinned independent ones for 1.7 %.
+  sim.run(900);
   const auto& grid = sim.grid();
   std::vector<double> ratio, exact_ratio;
   for (const double z : {0.5, 0.7, 0.9}) {
