@@ -45,10 +45,10 @@ Snapshot snapshot(const Sim& sim) {
     for (const double f : sim.sampler().mean(c).values()) s.fields.push_back(f);
     for (const double f : sim.sampler().standard_error(c).values()) s.fields.push_back(f);
   }
-  s.counters = {sim.total_collisions(), sim.last_collisions(), sim.weighting_clones(), sim.weighting_removals(),
-                sim.inflow().molecules, sim.total_outflow().molecules};
-  s.flows = {sim.inflow().mass, sim.inflow().energy, sim.inflow().weight, sim.total_outflow().mass,
-             sim.total_outflow().energy, sim.total_outflow().weight};
+  s.counters = {sim.total_collisions(),   sim.last_collisions(),  sim.weighting_clones(),
+                sim.weighting_removals(), sim.inflow().molecules, sim.total_outflow().molecules};
+  s.flows = {sim.inflow().mass,        sim.inflow().energy,        sim.inflow().weight,
+             sim.total_outflow().mass, sim.total_outflow().energy, sim.total_outflow().weight};
   s.step = sim.step_count();
   return s;
 }
@@ -57,8 +57,8 @@ void add_surface(Snapshot& s, const Sim& sim) {
   const auto& ss = sim.surface_sampler();
   for (std::uint32_t k = 0; k < ss.size(); ++k) {
     const SurfaceFields f = ss.fields(k);
-    s.surface.insert(s.surface.end(), {f.number_flux, f.number_flux_error, f.pressure, f.pressure_error,
-                                       f.shear_stress, f.shear_stress_error, f.heat_flux, f.heat_flux_error});
+    s.surface.insert(s.surface.end(), {f.number_flux, f.number_flux_error, f.pressure, f.pressure_error, f.shear_stress,
+                                       f.shear_stress_error, f.heat_flux, f.heat_flux_error});
   }
 }
 template <class T>
@@ -166,7 +166,8 @@ TEST_CASE(
   Snapshot a = snapshot(full), b = snapshot(resumed);
   add_surface(a, full);
   add_surface(b, resumed);
-  MESSAGE("jet: ", full.store().size(), " molecules, ", full.weighting_clones(), " clones, ", full.total_collisions(), " collisions");
+  MESSAGE("jet: ", full.store().size(), " molecules, ", full.weighting_clones(), " clones, ", full.total_collisions(),
+          " collisions");
   CHECK(full.weighting_clones() > 100);
   CHECK(full.total_outflow().molecules > 300);
   CHECK(full.total_collisions() > 1000);

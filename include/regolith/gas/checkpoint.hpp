@@ -82,8 +82,9 @@ class CheckpointReader {
   template <class T>
   std::vector<T> vec(std::uint64_t max_size) {
     const auto n = pod<std::uint64_t>();
-    if (n > max_size) fail("an array of " + std::to_string(n) + " entries, more than the " + std::to_string(max_size) +
-                           " this run can hold");
+    if (n > max_size)
+      fail("an array of " + std::to_string(n) + " entries, more than the " + std::to_string(max_size) +
+           " this run can hold");
     std::vector<T> v(static_cast<std::size_t>(n));
     if (n > 0) read(reinterpret_cast<char*>(v.data()), static_cast<std::size_t>(n) * sizeof(T));
     return v;
@@ -122,8 +123,8 @@ class CheckpointReader {
 static_assert(sizeof(CellMoments) == 12 * sizeof(double) + sizeof(std::vector<double>),
               "CellMoments gained a member: write and read it in checkpoint.hpp (write_moments, read_moments)");
 inline void write_moments(CheckpointWriter& w, const CellMoments& m) {
-  const std::array<double, 12> v{m.count,   m.mass,   m.momentum[0], m.momentum[1], m.momentum[2], m.mv2[0],
-                                 m.mv2[1],  m.mv2[2], m.e_rot,       m.zeta_rot,    m.e_vib,       m.collisions};
+  const std::array<double, 12> v{m.count,  m.mass,   m.momentum[0], m.momentum[1], m.momentum[2], m.mv2[0],
+                                 m.mv2[1], m.mv2[2], m.e_rot,       m.zeta_rot,    m.e_vib,       m.collisions};
   w.pod(v);
   w.vec(m.species_count);
 }
@@ -247,12 +248,12 @@ struct CheckpointAccess {
     if (version != checkpoint_format_version)
       r.fail("has format version " + std::to_string(version) + ", this build reads version " +
              std::to_string(checkpoint_format_version));
-    if (r.pod<std::uint32_t>() != detail::byte_order_marker)
-      r.fail("was written on a machine of the other byte order");
+    if (r.pod<std::uint32_t>() != detail::byte_order_marker) r.fail("was written on a machine of the other byte order");
     r.expect("grid cell count", r.pod<std::uint32_t>(), sim.ncells_);
     const auto ns = static_cast<std::uint32_t>(sim.mixture_.size());
     r.expect("species count", r.pod<std::uint32_t>(), ns);
-    for (std::uint32_t s = 0; s < ns; ++s) r.expect("species molecular mass [kg]", r.pod<double>(), sim.mixture_[s].mass);
+    for (std::uint32_t s = 0; s < ns; ++s)
+      r.expect("species molecular mass [kg]", r.pod<double>(), sim.mixture_[s].mass);
     const StoreLayout layout = sim.store_.layout();
     r.expect("rotational energy stored (0/1)", r.pod<std::uint8_t>(), static_cast<std::uint8_t>(layout.rotational));
     r.expect("vibrational modes stored", r.pod<std::int32_t>(), static_cast<std::int32_t>(layout.vibrational_modes));

@@ -130,7 +130,8 @@ class DiskInflow {
       cuts.push_back(r1);
       for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
         const double lo = cuts[k], hi = cuts[k + 1];
-        segments_.push_back({lo, hi, flux_[i] * std::numbers::pi * (hi * hi - lo * lo), zone_weight(0.5 * (lo + hi)), i});
+        segments_.push_back(
+            {lo, hi, flux_[i] * std::numbers::pi * (hi * hi - lo * lo), zone_weight(0.5 * (lo + hi)), i});
       }
     }
   }
@@ -179,9 +180,9 @@ class DiskInflow {
 
  private:
   struct Segment {
-    double r0, r1;    ///< [m]
-    double rate;      ///< real molecules per second through the segment
-    double weight;    ///< relative weight of its molecules
+    double r0, r1;     ///< [m]
+    double rate;       ///< real molecules per second through the segment
+    double weight;     ///< relative weight of its molecules
     std::size_t ring;  ///< the exit state it uses
   };
   Vec3 centre_, normal_, t1_, t2_;
@@ -225,7 +226,8 @@ class FaceInflow {
     for (std::size_t k = 0; k < n; ++k) {
       Emitted e;
       for (int d = 0; d < 3; ++d)
-        e.position[d] = d == axis_ ? rect_.lower[d] : rect_.lower[d] + (rect_.upper[d] - rect_.lower[d]) * rng.uniform();
+        e.position[d] =
+            d == axis_ ? rect_.lower[d] : rect_.lower[d] + (rect_.upper[d] - rect_.lower[d]) * rng.uniform();
       e.velocity = rng.flux_maxwellian(state_.temperature, mass_, state_.velocity, normal_);
       e.remaining_fraction = rng.uniform_pos();
       add(e);

@@ -115,8 +115,8 @@ class SteadyStateDetector {
 
 /// What run_to_steady_state did.
 struct SteadyStateRun {
-  bool steady = false;   ///< false: max_steps ran out first (sampling was not started)
-  long long steps = 0;   ///< steps run by this call
+  bool steady = false;                                   ///< false: max_steps ran out first (sampling was not started)
+  long long steps = 0;                                   ///< steps run by this call
   std::vector<double> final_slopes, final_slope_errors;  ///< per quantity [per step], last window
 };
 
