@@ -198,6 +198,8 @@ TEST_CASE(
   const double m = sim.mixture()[0].mass;
   sim.run(300);  // 3 transit times of the domain at U0
   sim.start_sampling(50);
+  // Molecules born at a disk ring's own weight are cloned as they fly onto the axis, and
+  // correlated clones need more steps than thinned independent ones.
   sim.run(900);
   const auto& grid = sim.grid();
   std::vector<double> ratio, exact_ratio;

@@ -34,6 +34,16 @@ namespace regolith::gas {
 
 enum class Side { lower = 0, upper = 1 };
 
+namespace detail {
+template <class G>
+constexpr bool grid_is_axisymmetric() {
+  if constexpr (requires { G::axisymmetric; })
+    return G::axisymmetric;
+  else
+    return false;
+}
+}  // namespace detail
+
 /// Face id used in exit statistics: 2 axis + side (x lower 0, x upper 1, y/r lower 2, ...).
 [[nodiscard]] constexpr int face_id(int axis, Side side) noexcept { return 2 * axis + static_cast<int>(side); }
 
@@ -60,6 +70,10 @@ class BoxWalls {
 
   BoxWalls& vacuum(int axis, Side side) { return set(axis, side, FaceSpec{Kind::vacuum}); }
   BoxWalls& specular(int axis, Side side) { return set(axis, side, FaceSpec{Kind::specular}); }
+  /// A symmetry plane: the flow's mirror image beyond it is what would cross back, so a
+  /// molecule crossing it is replaced by its mirror image - specular reflection (Bird 1994,
+  /// section 11.2). Unlike a wall it records no surface hits and no exits.
+  BoxWalls& symmetry(int axis, Side side) { return specular(axis, side); }
   /// A wall at temperature [K] moving with wall_velocity [m/s] (tangential), sampled on
   /// `bins` elements of equal width along bin_axis (axisymmetric: equal radial width).
   BoxWalls& wall(int axis, Side side, double temperature, const Vec3& wall_velocity = Vec3::Zero(), int bins = 1,
@@ -186,7 +200,7 @@ class BoxWalls {
     return *this;
   }
   bool leave(MoveContext& m, int face) const {
-    m.events->exits.push_back({m.molecule, face, m.mass, m.energy()});
+    m.events->exits.push_back({m.molecule, face, m.mass, m.energy(), m.weight});
     return false;
   }
   void log_hit(MoveContext& m, const FaceSpec& f, const double* p, Vec3 v_in, Vec3 v_out, double e_in,
@@ -211,7 +225,7 @@ class BoxWalls {
       coord = lo + extent * (((coord - lo) / extent) - std::floor((coord - lo) / extent));
     const int b = std::clamp(static_cast<int>((coord - lo) / width), 0, f.bins - 1);
     m.events->hits.add({m.molecule, m.element_offset + f.first_element + static_cast<std::uint32_t>(b), m.mass, v_in,
-                        v_out, e_in, e_out});
+                        v_out, e_in, e_out, m.weight});
   }
 
   Box box_;
@@ -222,5 +236,21 @@ class BoxWalls {
 };
 
 static_assert(MoleculeBoundary<BoxWalls<Diffuse>>);
+
+/// A uniform inflow through a whole face of a Cartesian grid's box (3D, or 2D planar with
+/// its depth), into the domain. Pair it with a vacuum (or open) face of BoxWalls on the
+/// same face so that molecules flying back out leave there.
+template <GasGrid G>
+[[nodiscard]] FaceInflow face_inflow(const G& grid, int axis, Side side, const InflowState& state, double mass) {
+  static_assert(!detail::grid_is_axisymmetric<G>(),
+                "on an axisymmetric grid an end face is a DiskInflow (inner_radius for a ring band)");
+  require_in_range("face axis", axis, 0, G::dimension - 1);
+  Box rect = grid.bounds();
+  const double plane = side == Side::lower ? rect.lower[axis] : rect.upper[axis];
+  rect.lower[axis] = rect.upper[axis] = plane;
+  Vec3 normal = Vec3::Zero();
+  normal[axis] = side == Side::lower ? 1.0 : -1.0;
+  return FaceInflow(rect, normal, state, mass);
+}
 
 }  // namespace regolith::gas
