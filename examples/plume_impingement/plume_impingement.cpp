@@ -9,7 +9,7 @@
 // DsmcSettings::equilibrium_limit) and runs in minutes; --cell, --emitted and --steps scale it
 // toward the reference's resolution (docs/plume.md says how far the default is from it).
 //
-// Usage: plume_impingement [--cell 0.1] [--radius 36] [--top 5] [--steps 900] [--sample 300]
+// Usage: plume_impingement [--cell 0.1] [--radius 36] [--top 5] [--steps 1500] [--sample 300]
 //                          [--emitted 2500] [--limit 10] [--seed 2026] [--out plume]
 // Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_line_r15.csv,
 // <out>_line_r35.csv, <out>_line_depth1.5.csv, <out>_line_depth3.5.csv and PNG plots.
@@ -29,7 +29,7 @@ using namespace regolith::gas;
 namespace {
 struct Options {
   double cell = 0.1, radius = 36.0, top = 5.0, limit = 10.0;
-  int steps = 900, sample = 300;
+  int steps = 1500, sample = 300;
   double emitted = 2500;  // simulated molecules emitted per step (sets F_N)
   std::uint64_t seed = 2026;
   std::string out = "plume";
@@ -110,21 +110,31 @@ int main(int argc, char** argv) {
   std::printf("grid %d x %d cells of %.3f m (height %.1f m, radius %.1f m), dt = %.2e s, F_N = %.3e\n", nx, nr,
               opt.cell, opt.top, opt.radius, dt, weight);
 
+  // Transient until steady (SteadyStateDetector on the real molecule count, the kinetic
+  // energy and the populations of surface cells at r = 5, 15 and 30 m), then --sample steps
+  // of time averaging. --steps is the most the transient may take.
+  std::vector<std::uint32_t> probes;
+  for (double r : {5.0, 15.0, 30.0})
+    if (r < opt.radius) probes.push_back(grid.cell_of(0.5 * opt.cell, r, 0.0));
+  SteadyStateDetector detector(2 + probes.size(), SteadyStateSettings{.batch_steps = 20, .window_batches = 10});
   const auto t0 = std::chrono::steady_clock::now();
   double particle_steps = 0;
   Progress progress(opt.steps + opt.sample, "plume", "steps");
   io::CsvWriter history(opt.out + "_history.csv", {"time_s", "molecules", "equilibrium_cells", "collisions"});
-  for (int s = 0; s < opt.steps + opt.sample; ++s) {
-    if (s == opt.steps) {
+  long long sampling_from = -1;
+  for (long long s = 0; sampling_from < 0 || s < sampling_from + opt.sample; ++s) {
+    if (sampling_from < 0 && (detector.steady() || s == opt.steps)) {
+      sampling_from = s;
       sim.start_sampling(50);
       sim.start_surface_sampling(50);
     }
     particle_steps += static_cast<double>(sim.store().size());
     sim.step();
+    if (sampling_from < 0) detector.add(steady_state_probes(sim, probes));
     if (s % 10 == 0)
       history.row({sim.time(), static_cast<double>(sim.store().size()),
                    static_cast<double>(sim.last_equilibrium_cells()), static_cast<double>(sim.last_collisions())});
-    progress.update(s + 1);
+    progress.update(std::min<long long>(s + 1, opt.steps + opt.sample));
   }
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -289,8 +299,11 @@ int main(int argc, char** argv) {
           "set ylabel 'Pa'\nplot '" +
           o + "_line_depth3.5.csv' every ::1 using 1:8 with lines notitle\n");
 
-  std::printf("%d steps (%.1f ms of flow, sampled over the last %d), %.2f s wall, %.3e particle-steps/s\n",
-              opt.steps + opt.sample, 1e3 * sim.time(), opt.sample, wall, particle_steps / wall);
+  std::printf(
+      "%lld steps (%.1f ms of flow; %s after %lld steps, then sampled over %d), %.2f s wall, %.3e "
+      "particle-steps/s\n",
+      sim.step_count(), 1e3 * sim.time(), detector.steady() ? "steady" : "NOT steady (--steps ran out)", sampling_from,
+      opt.sample, wall, particle_steps / wall);
   std::printf("molecules at the end: %zu; equilibrium-limited cells in the last step: %llu of %u\n", sim.store().size(),
               static_cast<unsigned long long>(sim.last_equilibrium_cells()), sim.cell_count());
   std::printf("resolution: %d of %d cells holding gas are larger than the local mean free path (worst: %.0f times)\n",
