@@ -102,13 +102,13 @@ void load_box(auto& sim) {
 
 // An open axisymmetric jet: disk inflow, vacuum faces, a diffuse plate with surface
 // elements, VHS collisions and radial weighting.
-auto make_jet() {
+auto make_jet(double weight = 1e14) {
   const Mixture mix{{species("N2"), 1.0}};
   const double m = mix[0].mass, n0 = 1e20, t0 = 300;
   const double u0 = 1.5 * std::sqrt(2 * constants::boltzmann * t0 / m);
   AxisymmetricGrid grid(0.0, 0.4, 0.2, {16, 8}, /*radial_weighting=*/true);
   DiskInflow disk(Vec3::Zero(), Vec3::UnitX(), 0.05, {InflowState{n0, t0, Vec3(u0, 0, 0)}}, m);
-  return Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{4e-6, 1e14, 19}, disk,
+  return Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{4e-6, weight, 19}, disk,
               BoxWalls(grid, Diffuse{})
                   .vacuum(0, Side::lower)
                   .wall(0, Side::upper, 250.0, Vec3::Zero(), 4)
@@ -205,4 +205,24 @@ TEST_CASE("Loading a checkpoint of another run's shape, or a file that is no che
   CHECK_THROWS_AS(load_checkpoint(fresh, temp_file("does_not_exist")), invalid_argument);
   std::filesystem::remove(path);
   std::filesystem::remove(junk);
+}
+
+TEST_CASE(
+    "A radially weighted open flow (zoned disk emission, weighted surface sampling) is bitwise identical with 1 and 2 "
+    "OpenMP threads") {
+  // 2.5x the molecules of the checkpoint jet: above the threshold where the move runs in parallel.
+  const auto run = [](int threads) {
+    ScopedThreads guard(threads);
+    auto sim = make_jet(4e13);
+    sim.run(60);
+    sim.start_sampling(10);
+    sim.start_surface_sampling(10);
+    sim.run(40);
+    Snapshot s = snapshot(sim);
+    add_surface(s, sim);
+    return s;
+  };
+  const Snapshot one = run(1), two = run(2);
+  CHECK(one.x.size() > 3 * static_cast<std::size_t>(parallel_threshold));
+  check_identical(one, two);
 }
