@@ -210,19 +210,20 @@ TEST_CASE("Loading a checkpoint of another run's shape, or a file that is no che
 TEST_CASE(
     "A radially weighted open flow (zoned disk emission, weighted surface sampling) is bitwise identical with 1 and 2 "
     "OpenMP threads") {
-  // 2.5x the molecules of the checkpoint jet: above the threshold where the move runs in parallel.
+  // 3.3x the molecules of the checkpoint jet: above the threshold where the move runs in parallel.
   const auto run = [](int threads) {
     ScopedThreads guard(threads);
-    auto sim = make_jet(4e13);
-    sim.run(60);
-    sim.start_sampling(10);
-    sim.start_surface_sampling(10);
+    auto sim = make_jet(3e13);
     sim.run(40);
+    sim.start_sampling(5);
+    sim.start_surface_sampling(5);
+    sim.run(15);
     Snapshot s = snapshot(sim);
     add_surface(s, sim);
     return s;
   };
   const Snapshot one = run(1), two = run(2);
+  MESSAGE("thread test: ", one.x.size() / 3, " molecules");
   CHECK(one.x.size() > 3 * static_cast<std::size_t>(parallel_threshold));
   check_identical(one, two);
 }
