@@ -16,7 +16,10 @@
 // with radial weighting, a molecule whose cell weight changes from w1 to w2 is cloned or
 // removed (expected copies w1/w2; clones are appended in molecule order). Cell volumes seen
 // by collisions and sampling are V_c / w_c, so F_N w_c is the weight of a cell's molecules.
-// Each open effect is compiled in only when a policy asks for it.
+// A disk on the axis emits each radial cell's share at that cell's weight (other sources at
+// the smallest weight, thinned on arrival); wall hits and exits carry the weight the
+// molecule flew with. Each open effect is compiled in only when a policy asks for it.
+// The whole state can be written and read back (checkpoint.hpp, through CheckpointAccess).
 #pragma once
 
 #include <algorithm>
