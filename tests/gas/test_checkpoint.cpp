@@ -85,11 +85,12 @@ std::filesystem::path temp_file(const std::string& name) {
 }
 
 // A closed periodic box of a reacting-free N2/O2 mixture with rotation and vibration.
-auto make_box(int cells_x = 6) {
+auto make_box(int cells_x = 6, double equilibrium_limit = 0.0) {
   const Mixture mix{{species("N2"), 0.7}, {species("O2"), 0.3}};
   CartesianGrid3 grid(Vec3::Zero(), Vec3(3e-3, 2e-3, 2e-3), {cells_x, 4, 4});
   const double n = 1e21;
-  return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix), DsmcSettings{2e-7, n * grid.bounds().volume() / 6000.0, 41},
+  return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix),
+              DsmcSettings{2e-7, n * grid.bounds().volume() / 6000.0, 41, equilibrium_limit},
               BoxBoundary(grid.bounds(), {Face::periodic, Face::specular, Face::periodic}));
 }
 void load_box(auto& sim) {
@@ -117,29 +118,36 @@ auto make_jet(double weight = 1e14) {
 }  // namespace
 
 TEST_CASE("A checkpointed closed-box run continues bitwise identically to the uninterrupted run") {
-  const int half = 37;  // not a multiple of the batch length: the open batch is restored too
-  auto full = make_box();
-  load_box(full);
-  full.start_sampling(10);
-  full.run(2 * half);
+  // Collided cells, and cells set to equilibrium (DsmcSettings::equilibrium_limit).
+  for (const double limit : {0.0, 0.05}) {
+    CAPTURE(limit);
+    const int half = 37;  // not a multiple of the batch length: the open batch is restored too
+    auto full = make_box(6, limit);
+    load_box(full);
+    full.start_sampling(10);
+    full.run(2 * half);
 
-  auto first = make_box();
-  load_box(first);
-  first.start_sampling(10);
-  first.run(half);
-  const auto path = temp_file("box");
-  save_checkpoint(first, path);
+    auto first = make_box(6, limit);
+    load_box(first);
+    first.start_sampling(10);
+    first.run(half);
+    const auto path = temp_file("box");
+    save_checkpoint(first, path);
 
-  auto resumed = make_box();  // fresh: no molecules, no sampler
-  load_checkpoint(resumed, path);
-  CHECK(resumed.step_count() == half);
-  CHECK(resumed.store().size() == first.store().size());
-  resumed.run(half);
-  const Snapshot a = snapshot(full), b = snapshot(resumed);
-  CHECK(full.total_collisions() > 20000);  // the collisions, rotation and vibration took part
-  check_identical(a, b);
-  // The run continues on the same random streams: a second load after a step reproduces again.
-  std::filesystem::remove(path);
+    auto resumed = make_box(6, limit);  // fresh: no molecules, no sampler
+    load_checkpoint(resumed, path);
+    CHECK(resumed.step_count() == half);
+    CHECK(resumed.store().size() == first.store().size());
+    resumed.run(half);
+    const Snapshot a = snapshot(full), b = snapshot(resumed);
+    if (limit == 0.0)
+      CHECK(full.total_collisions() > 20000);  // the collisions, rotation and vibration took part
+    else
+      CHECK(full.last_equilibrium_cells() > 50);  // most of the 96 cells were set to equilibrium
+    CHECK(full.last_equilibrium_cells() == resumed.last_equilibrium_cells());
+    check_identical(a, b);
+    std::filesystem::remove(path);
+  }
 }
 
 TEST_CASE(

@@ -186,6 +186,8 @@ struct CheckpointAccess {
     // State.
     w.pod(sim.settings_.time_step);
     w.pod(sim.settings_.seed);
+    w.pod(sim.settings_.equilibrium_limit);
+    w.pod(sim.last_equilibrium_cells_);
     w.pod(static_cast<std::int64_t>(sim.step_));
     w.pod(sim.load_calls_);
     w.pod(sim.last_collisions_);
@@ -271,6 +273,8 @@ struct CheckpointAccess {
     // Read the whole state before changing the simulation.
     const auto time_step = r.pod<double>();
     const auto seed = r.pod<std::uint64_t>();
+    const auto equilibrium_limit = r.pod<double>();
+    const auto last_equilibrium_cells = r.pod<std::uint64_t>();
     const auto step = r.pod<std::int64_t>();
     const auto load_calls = r.pod<std::uint64_t>();
     const auto last_collisions = r.pod<std::uint64_t>();
@@ -359,6 +363,8 @@ struct CheckpointAccess {
     sim.sampler_ = std::move(sampler);
     sim.settings_.time_step = time_step;
     sim.settings_.seed = seed;
+    sim.settings_.equilibrium_limit = equilibrium_limit;
+    sim.last_equilibrium_cells_ = last_equilibrium_cells;
     sim.step_ = step;
     sim.load_calls_ = load_calls;
     sim.last_collisions_ = last_collisions;
@@ -404,7 +410,7 @@ void save_checkpoint(const Sim& sim, const std::filesystem::path& path) {
 }
 
 /// Reads a checkpoint into a Dsmc constructed with the same grid, mixture, policies and
-/// F_N (the time step, seed and counters come from the file); continuing it gives bitwise
+/// F_N (the time step, seed, equilibrium limit and counters come from the file); continuing it gives bitwise
 /// the molecules and fields of the uninterrupted run. Throws invalid_argument for a file
 /// that is not a checkpoint or belongs to a run of another shape; the simulation is left
 /// unchanged then.
