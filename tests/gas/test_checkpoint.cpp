@@ -85,11 +85,12 @@ std::filesystem::path temp_file(const std::string& name) {
 }
 
 // A closed periodic box of a reacting-free N2/O2 mixture with rotation and vibration.
-auto make_box(int cells_x = 6) {
+auto make_box(int cells_x = 6, double equilibrium_limit = 0.0) {
   const Mixture mix{{species("N2"), 0.7}, {species("O2"), 0.3}};
   CartesianGrid3 grid(Vec3::Zero(), Vec3(3e-3, 2e-3, 2e-3), {cells_x, 4, 4});
   const double n = 1e21;
-  return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix), DsmcSettings{2e-7, n * grid.bounds().volume() / 6000.0, 41},
+  return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix),
+              DsmcSettings{2e-7, n * grid.bounds().volume() / 6000.0, 41, equilibrium_limit},
               BoxBoundary(grid.bounds(), {Face::periodic, Face::specular, Face::periodic}));
 }
 void load_box(auto& sim) {
@@ -102,13 +103,13 @@ void load_box(auto& sim) {
 
 // An open axisymmetric jet: disk inflow, vacuum faces, a diffuse plate with surface
 // elements, VHS collisions and radial weighting.
-auto make_jet() {
+auto make_jet(double weight = 1e14) {
   const Mixture mix{{species("N2"), 1.0}};
   const double m = mix[0].mass, n0 = 1e20, t0 = 300;
   const double u0 = 1.5 * std::sqrt(2 * constants::boltzmann * t0 / m);
   AxisymmetricGrid grid(0.0, 0.4, 0.2, {16, 8}, /*radial_weighting=*/true);
   DiskInflow disk(Vec3::Zero(), Vec3::UnitX(), 0.05, {InflowState{n0, t0, Vec3(u0, 0, 0)}}, m);
-  return Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{4e-6, 1e14, 19}, disk,
+  return Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{4e-6, weight, 19}, disk,
               BoxWalls(grid, Diffuse{})
                   .vacuum(0, Side::lower)
                   .wall(0, Side::upper, 250.0, Vec3::Zero(), 4)
@@ -117,29 +118,36 @@ auto make_jet() {
 }  // namespace
 
 TEST_CASE("A checkpointed closed-box run continues bitwise identically to the uninterrupted run") {
-  const int half = 37;  // not a multiple of the batch length: the open batch is restored too
-  auto full = make_box();
-  load_box(full);
-  full.start_sampling(10);
-  full.run(2 * half);
+  // Collided cells, and cells set to equilibrium (DsmcSettings::equilibrium_limit).
+  for (const double limit : {0.0, 0.05}) {
+    CAPTURE(limit);
+    const int half = 37;  // not a multiple of the batch length: the open batch is restored too
+    auto full = make_box(6, limit);
+    load_box(full);
+    full.start_sampling(10);
+    full.run(2 * half);
 
-  auto first = make_box();
-  load_box(first);
-  first.start_sampling(10);
-  first.run(half);
-  const auto path = temp_file("box");
-  save_checkpoint(first, path);
+    auto first = make_box(6, limit);
+    load_box(first);
+    first.start_sampling(10);
+    first.run(half);
+    const auto path = temp_file("box");
+    save_checkpoint(first, path);
 
-  auto resumed = make_box();  // fresh: no molecules, no sampler
-  load_checkpoint(resumed, path);
-  CHECK(resumed.step_count() == half);
-  CHECK(resumed.store().size() == first.store().size());
-  resumed.run(half);
-  const Snapshot a = snapshot(full), b = snapshot(resumed);
-  CHECK(full.total_collisions() > 20000);  // the collisions, rotation and vibration took part
-  check_identical(a, b);
-  // The run continues on the same random streams: a second load after a step reproduces again.
-  std::filesystem::remove(path);
+    auto resumed = make_box(6, limit);  // fresh: no molecules, no sampler
+    load_checkpoint(resumed, path);
+    CHECK(resumed.step_count() == half);
+    CHECK(resumed.store().size() == first.store().size());
+    resumed.run(half);
+    const Snapshot a = snapshot(full), b = snapshot(resumed);
+    if (limit == 0.0)
+      CHECK(full.total_collisions() > 20000);  // the collisions, rotation and vibration took part
+    else
+      CHECK(full.last_equilibrium_cells() > 50);  // most of the 96 cells were set to equilibrium
+    CHECK(full.last_equilibrium_cells() == resumed.last_equilibrium_cells());
+    check_identical(a, b);
+    std::filesystem::remove(path);
+  }
 }
 
 TEST_CASE(
@@ -205,4 +213,25 @@ TEST_CASE("Loading a checkpoint of another run's shape, or a file that is no che
   CHECK_THROWS_AS(load_checkpoint(fresh, temp_file("does_not_exist")), invalid_argument);
   std::filesystem::remove(path);
   std::filesystem::remove(junk);
+}
+
+TEST_CASE(
+    "A radially weighted open flow (zoned disk emission, weighted surface sampling) is bitwise identical with 1 and 2 "
+    "OpenMP threads") {
+  // 3.3x the molecules of the checkpoint jet: above the threshold where the move runs in parallel.
+  const auto run = [](int threads) {
+    ScopedThreads guard(threads);
+    auto sim = make_jet(3e13);
+    sim.run(40);
+    sim.start_sampling(5);
+    sim.start_surface_sampling(5);
+    sim.run(15);
+    Snapshot s = snapshot(sim);
+    add_surface(s, sim);
+    return s;
+  };
+  const Snapshot one = run(1), two = run(2);
+  MESSAGE("thread test: ", one.x.size() / 3, " molecules");
+  CHECK(one.x.size() > 3 * static_cast<std::size_t>(parallel_threshold));
+  check_identical(one, two);
 }
