@@ -110,13 +110,27 @@ int main(int argc, char** argv) {
   std::printf("grid %d x %d cells of %.3f m (height %.1f m, radius %.1f m), dt = %.2e s, F_N = %.3e\n", nx, nr,
               opt.cell, opt.top, opt.radius, dt, weight);
 
-  // Transient until steady (SteadyStateDetector on the real molecule count, the kinetic
-  // energy and the populations of surface cells at r = 5, 15 and 30 m), then --sample steps
-  // of time averaging. --steps is the most the transient may take.
+  // Transient until the near field is steady, then --sample steps of time averaging
+  // (--steps is the most the transient may take). The detector watches the molecules within
+  // the erosion zone (r < 10 m, Table II) and the populations of the surface cells at r = 2,
+  // 5 and 10 m: the far field keeps filling for ~100 ms with slow molecules re-emitted by the
+  // 200 K ground, long after the loads inside 10 m have settled.
   std::vector<std::uint32_t> probes;
-  for (double r : {5.0, 15.0, 30.0})
+  for (double r : {2.0, 5.0, 10.0})
     if (r < opt.radius) probes.push_back(grid.cell_of(0.5 * opt.cell, r, 0.0));
-  SteadyStateDetector detector(2 + probes.size(), SteadyStateSettings{.batch_steps = 20, .window_batches = 10});
+  auto near_field = [&] {
+    std::vector<double> q(1 + probes.size(), 0.0);
+    const ParticleStore& st = sim.store();
+    for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
+      const std::uint32_t c = st.cell(i);
+      if (c >= sim.cell_count()) continue;
+      if (st.position(i)[1] < 10.0) q[0] += sim.weight_factor(c);
+      for (std::size_t k = 0; k < probes.size(); ++k)
+        if (c == probes[k]) q[1 + k] += 1.0;
+    }
+    return q;
+  };
+  SteadyStateDetector detector(1 + probes.size(), SteadyStateSettings{.batch_steps = 20, .window_batches = 10});
   const auto t0 = std::chrono::steady_clock::now();
   double particle_steps = 0;
   Progress progress(opt.steps + opt.sample, "plume", "steps");
@@ -130,7 +144,7 @@ int main(int argc, char** argv) {
     }
     particle_steps += static_cast<double>(sim.store().size());
     sim.step();
-    if (sampling_from < 0) detector.add(steady_state_probes(sim, probes));
+    if (sampling_from < 0) detector.add(near_field());
     if (s % 10 == 0)
       history.row({sim.time(), static_cast<double>(sim.store().size()),
                    static_cast<double>(sim.last_equilibrium_cells()), static_cast<double>(sim.last_collisions())});
@@ -302,8 +316,14 @@ int main(int argc, char** argv) {
   std::printf(
       "%lld steps (%.1f ms of flow; %s after %lld steps, then sampled over %d), %.2f s wall, %.3e "
       "particle-steps/s\n",
-      sim.step_count(), 1e3 * sim.time(), detector.steady() ? "steady" : "NOT steady (--steps ran out)", sampling_from,
-      opt.sample, wall, particle_steps / wall);
+      sim.step_count(), 1e3 * sim.time(),
+      detector.steady() ? "near field (r < 10 m) steady" : "NOT steady (--steps ran out)", sampling_from, opt.sample,
+      wall, particle_steps / wall);
+  if (!detector.steady())
+    for (std::size_t q = 0; q < 1 + probes.size(); ++q)
+      std::printf("  drift of watched quantity %zu over the last window: %.2e per step, %.1f standard errors\n", q,
+                  detector.slope(q) / std::max(1e-300, std::abs(near_field()[q])),
+                  detector.slope(q) / detector.slope_error(q));
   std::printf("molecules at the end: %zu; equilibrium-limited cells in the last step: %llu of %u\n", sim.store().size(),
               static_cast<unsigned long long>(sim.last_equilibrium_cells()), sim.cell_count());
   std::printf("resolution: %d of %d cells holding gas are larger than the local mean free path (worst: %.0f times)\n",
