@@ -26,7 +26,7 @@ void stage2(benchmark::State& state) {
   // The example's F_N: 2500 emissions per step at the nozzle's mean weight; unweighted runs
   // use w = 1 everywhere, so F_N is scaled to hold a comparable population.
   const double w_nozzle = weighting ? 2.0 / 3.0 * exit_radius / radius : 1.0;
-  const double weight = disk.number_rate() * dt / (2500.0 * w_nozzle) * (weighting ? 1.0 : 0.15);
+  const double weight = disk.number_rate() * dt / (2500.0 * w_nozzle) * (weighting ? 1.0 : 2.7);
   Dsmc sim(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{dt, weight, 2026, 10.0}, disk,
            BoxWalls(grid, Diffuse{}).wall(0, Side::lower, 200.0).vacuum(0, Side::upper).vacuum(1, Side::upper));
   sim.reset_sigma_g_max(553.0);
