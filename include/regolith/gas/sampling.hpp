@@ -8,7 +8,15 @@
 // of the cell's modes equals E_vib, the overall T = (3 T_tr + zeta_r T_rot + zeta_v T_vib) /
 // (3 + zeta_r + zeta_v) with zeta_v = 2 E_vib / (N k T_vib) (Bird 1.31, 5.45), pressure
 // p = n k T_tr, dynamic pressure rho |U|^2 / 2, collisions per volume per time and the
-// collision frequency per molecule 2 N_coll / (N dt).
+// collision frequency per molecule 2 N_coll / (N dt), and the transport moments (Bird 1994,
+// eqs. 1.36-1.38 with the peculiar velocity c = v - U): the shear stresses p_xy, p_xz, p_yz =
+// sum m c_i c_j / V and the heat-flux vector q = sum (1/2 m c^2 + e_int) c / V, e_int the
+// rotational plus vibrational energy. Both are summed in the lab frame and shifted by U
+// afterwards: with T_ij = sum m v_i v_j, Q = sum (1/2 m v^2 + e_int) v, E = sum (1/2 m v^2 +
+// e_int) and M = sum m, P = M U,
+//   sum m c_i c_j = T_ij - M U_i U_j,   q_i V = Q_i - U_i E - U_j T_ij + M U_i |U|^2.
+// Time averages shift by the window's mean U, so they include the velocity fluctuations
+// (the Reynolds stress), as the momentum and energy balances of a steady flow require.
 // Time averages use the ratio of summed moments over the window; the standard error of
 // each field comes from batch means (batches of `batch_steps`, long enough that batches are
 // nearly independent).
@@ -37,6 +45,8 @@ struct CellMoments {
   double mv2[3] = {0, 0, 0};
   double e_rot = 0, zeta_rot = 0, e_vib = 0;
   double collisions = 0;
+  double mv_cross[3] = {0, 0, 0};     // sum m v_x v_y, m v_x v_z, m v_y v_z
+  double energy_flux[3] = {0, 0, 0};  // sum (1/2 m v^2 + e_int) v_i
   std::vector<double> species_count;  // per species (for T_vib of a mixture)
 
   void add(const CellMoments& o) {
@@ -50,6 +60,10 @@ struct CellMoments {
     zeta_rot += o.zeta_rot;
     e_vib += o.e_vib;
     collisions += o.collisions;
+    for (int d = 0; d < 3; ++d) {
+      mv_cross[d] += o.mv_cross[d];
+      energy_flux[d] += o.energy_flux[d];
+    }
     if (species_count.size() < o.species_count.size()) species_count.resize(o.species_count.size(), 0.0);
     for (std::size_t s = 0; s < o.species_count.size(); ++s) species_count[s] += o.species_count[s];
   }
@@ -63,15 +77,25 @@ struct CellFields {
   Vec3 t_axis = Vec3::Zero();
   double t_rot = 0, t_vib = 0, temperature = 0;
   double pressure = 0, dynamic_pressure = 0;
-  double collision_rate = 0;       ///< collisions per volume per time [1/(m^3 s)]
-  double collision_frequency = 0;  ///< collisions per molecule per time [1/s]
+  double collision_rate = 0;         ///< collisions per volume per time [1/(m^3 s)]
+  double collision_frequency = 0;    ///< collisions per molecule per time [1/s]
+  Vec3 shear_stress = Vec3::Zero();  ///< p_xy, p_xz, p_yz = sum m c_i c_j / V [Pa]
+  Vec3 heat_flux = Vec3::Zero();     ///< q = sum (1/2 m c^2 + e_int) c / V [W/m^2]
 
-  static constexpr int field_count = 16;
+  static constexpr int field_count = 22;
   /// The fields as one list (order of names()).
   [[nodiscard]] std::array<double, field_count> values() const noexcept {
-    return {number_density, mass_density,       velocity[0], velocity[1], velocity[2], t_tr,     t_axis[0],
-            t_axis[1],      t_axis[2],          t_rot,       t_vib,       temperature, pressure, dynamic_pressure,
-            collision_rate, collision_frequency};
+    return {number_density,  mass_density,
+            velocity[0],     velocity[1],
+            velocity[2],     t_tr,
+            t_axis[0],       t_axis[1],
+            t_axis[2],       t_rot,
+            t_vib,           temperature,
+            pressure,        dynamic_pressure,
+            collision_rate,  collision_frequency,
+            shear_stress[0], shear_stress[1],
+            shear_stress[2], heat_flux[0],
+            heat_flux[1],    heat_flux[2]};
   }
   static CellFields from_values(const std::array<double, field_count>& v) noexcept {
     CellFields f;
@@ -87,6 +111,8 @@ struct CellFields {
     f.dynamic_pressure = v[13];
     f.collision_rate = v[14];
     f.collision_frequency = v[15];
+    f.shear_stress = Vec3(v[16], v[17], v[18]);
+    f.heat_flux = Vec3(v[19], v[20], v[21]);
     return f;
   }
   static constexpr std::array<const char*, field_count> names() noexcept {
@@ -105,7 +131,13 @@ struct CellFields {
             "pressure",
             "dynamic_pressure",
             "collision_rate",
-            "collision_frequency"};
+            "collision_frequency",
+            "p_xy",
+            "p_xz",
+            "p_yz",
+            "q_x",
+            "q_y",
+            "q_z"};
   }
 };
 
@@ -140,15 +172,25 @@ class FieldModel {
         m.momentum[d] += ms * v[d];
         m.mv2[d] += ms * v[d] * v[d];
       }
+      m.mv_cross[0] += ms * v[0] * v[1];
+      m.mv_cross[1] += ms * v[0] * v[2];
+      m.mv_cross[2] += ms * v[1] * v[2];
       m.species_count[static_cast<std::size_t>(s)] += 1;
+      double e_int = 0;
       if (st.has_rotation()) {
+        e_int += st.rotational_energy_of(i);
         m.e_rot += st.rotational_energy_of(i);
         m.zeta_rot += zeta_rot_[static_cast<std::size_t>(s)];
       }
       if (const std::uint16_t* lv = st.vibrational_levels(i)) {
         const auto& th = theta_[static_cast<std::size_t>(s)];
-        for (std::size_t k = 0; k < th.size(); ++k) m.e_vib += lv[k] * constants::boltzmann * th[k];
+        double e_vib = 0;
+        for (std::size_t k = 0; k < th.size(); ++k) e_vib += lv[k] * constants::boltzmann * th[k];
+        m.e_vib += e_vib;
+        e_int += e_vib;
       }
+      const double e = 0.5 * ms * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) + e_int;
+      for (int d = 0; d < 3; ++d) m.energy_flux[d] += e * v[d];
     }
     return m;
   }
@@ -166,11 +208,30 @@ class FieldModel {
       f.velocity.setConstant(nan);
       f.t_tr = f.t_rot = f.t_vib = f.temperature = f.pressure = f.dynamic_pressure = f.collision_frequency = nan;
       f.t_axis.setConstant(nan);
+      f.shear_stress.setConstant(nan);
+      f.heat_flux.setConstant(nan);
       return f;
     }
     for (int d = 0; d < 3; ++d) {
       f.velocity[d] = m.momentum[d] / m.mass;
       f.t_axis[d] = (m.mv2[d] - m.momentum[d] * m.momentum[d] / m.mass) / (m.count * k);
+    }
+    {
+      const Vec3& u = f.velocity;
+      // T_ij of the lab frame; the peculiar sums follow by the shifts in the header comment.
+      const double t_ij[3][3] = {{m.mv2[0], m.mv_cross[0], m.mv_cross[1]},
+                                 {m.mv_cross[0], m.mv2[1], m.mv_cross[2]},
+                                 {m.mv_cross[1], m.mv_cross[2], m.mv2[2]}};
+      const double energy = 0.5 * (m.mv2[0] + m.mv2[1] + m.mv2[2]) + m.e_rot + m.e_vib;
+      const double to_density = weight / (volume * steps);
+      f.shear_stress = Vec3(t_ij[0][1] - m.mass * u[0] * u[1], t_ij[0][2] - m.mass * u[0] * u[2],
+                            t_ij[1][2] - m.mass * u[1] * u[2]) *
+                       to_density;
+      for (int i = 0; i < 3; ++i) {
+        double q = m.energy_flux[i] - u[i] * energy + m.mass * u[i] * u.squaredNorm();
+        for (int j = 0; j < 3; ++j) q -= u[j] * t_ij[i][j];
+        f.heat_flux[i] = q * to_density;
+      }
     }
     f.t_tr = f.t_axis.mean();
     f.collision_frequency = 2.0 * m.collisions / (m.count * time_step);
