@@ -303,18 +303,18 @@ TEST_CASE(
   CHECK(r.bulk_ratio == rel(1.0, 0.03));
 }
 
-// The longer runs behind the numbers in docs/gas-boundaries.md (about 10 minutes on two
-// cores; skipped by default, run with: test_gas -tc="Longer runs*" --no-skip).
+// The longer runs behind the numbers in docs/gas-boundaries.md (about 20 minutes on two
+// loaded cores; skipped by default, run with: test_gas -tc="Longer runs*" --no-skip).
 TEST_CASE(
     "Longer runs: mu and k stay within 3 % of Chapman-Enskog for dx <= lambda/2 and dt <= 0.2/nu, and "
-    "rise at dx = lambda" *
+    "rise with (dx/lambda)^2 as Alexander, Garcia and Alder predict" *
     doctest::skip()) {
   ScopedThreads threads(2);
   struct Variant {
     double cells_per_lambda, dt_per_tau;
   };
   for (const bool couette : {true, false}) {
-    double coarse = 0, reference = 0;
+    SlabResult coarse, reference;
     for (const Variant v : {Variant{4, 0.2}, Variant{8, 0.2}, Variant{4, 0.1}, Variant{2, 0.2}, Variant{1, 0.2}}) {
       SlabCase c;
       c.couette = couette;
@@ -329,11 +329,21 @@ TEST_CASE(
                  ", dt nu = " + std::to_string(v.dt_per_tau),
              r);
       if (v.cells_per_lambda >= 2) CHECK(r.ratio == rel(1.0, 0.03));
-      if (v.cells_per_lambda == 4 && v.dt_per_tau == 0.2) reference = r.ratio;
-      if (v.cells_per_lambda == 1) coarse = r.ratio;
+      if (v.cells_per_lambda == 4 && v.dt_per_tau == 0.2) reference = r;
+      if (v.cells_per_lambda == 1) coarse = r;
     }
-    // Cells of one mean free path transport too much (collision partners a cell apart).
-    CHECK(coarse > reference + 0.02);
+    // Collision partners up to a cell apart add transport growing as (dx/lambda)^2:
+    // Alexander, Garcia & Alder (1998) give 4/(15 pi) for mu and 32/(225 pi) for k of hard
+    // spheres; the transfer scales with nu while the coefficient scales with mu/p, so for
+    // VHS multiply by (nu mu/p)_HS / (nu mu/p)_VHS = 1.25 (5-2w)(7-2w)/30.
+    const double w = species("Ar").omega;
+    const double scale = 1.25 * (5.0 - 2.0 * w) * (7.0 - 2.0 * w) / 30.0;
+    const double slope = (couette ? 4.0 / (15.0 * std::numbers::pi) : 32.0 / (225.0 * std::numbers::pi)) * scale;
+    const double predicted =
+        slope * (coarse.dx_per_lambda * coarse.dx_per_lambda - reference.dx_per_lambda * reference.dx_per_lambda);
+    const double rise = coarse.ratio - reference.ratio;
+    MESSAGE("rise from dx = lambda/4 to lambda: " << rise << ", predicted " << predicted);
+    CHECK(std::abs(rise - predicted) < 4.0 * std::hypot(coarse.sigma, reference.sigma));
   }
   // Heat conduction with the smaller temperature difference of 250 K / 350 K (twice the noise).
   SlabCase c;
