@@ -17,6 +17,11 @@
 //   sum m c_i c_j = T_ij - M U_i U_j,   q_i V = Q_i - U_i E - U_j T_ij + M U_i |U|^2.
 // Time averages shift by the window's mean U, so they include the velocity fluctuations
 // (the Reynolds stress), as the momentum and energy balances of a steady flow require.
+// The engine samples after the collisions of a step, where the collisions have just relaxed
+// p_xy and q and the next free flight has not yet rebuilt them: against the flux that crosses
+// a plane during the step they are low by dt / (2 mu/p) and dt / (3 mu/p) (6 % and 4 % at
+// dt = 0.2 / nu); the time-centred values are p_xy - (dt/2) p du_y/dx and
+// q_x - (dt/2)(5/2)(k_B/m) p dT/dx (docs/gas-boundaries.md, transport verification).
 // Time averages use the ratio of summed moments over the window; the standard error of
 // each field comes from batch means (batches of `batch_steps`, long enough that batches are
 // nearly independent).
