@@ -261,6 +261,29 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("The wall shear from surface sampling is the momentum the gas gains from two moving walls") {
+  // Both walls move at +200 m/s along y: the gas is dragged along, and its y momentum
+  // grows by exactly the impulse the walls give (minus what the sampler books as shear).
+  const Mixture mix{{species("Ar"), 1.0}};
+  const double n = 1e20, t = 273.0;
+  const double lambda = vhs_mean_free_path(mix[0], n, t), nu = vhs_collision_frequency(mix[0], n, t);
+  const double len = 10 * lambda;
+  CartesianGrid3 grid(Vec3::Zero(), Vec3(len, 1, 1), {20, 1, 1});
+  Dsmc sim(grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{0.2 / nu, n * len / 8000, 3},
+           BoxWalls(grid, Diffuse{}).wall(0, Side::lower, t, Vec3(0, 200, 0)).wall(0, Side::upper, t, Vec3(0, 200, 0)),
+           BoxBoundary(grid.bounds(), {Face::open, Face::periodic, Face::periodic}));
+  sim.load(GasState{.number_density = n, .temperature = t});
+  const double p0 = sim.totals().momentum[1];
+  sim.start_surface_sampling(100);
+  sim.run(100);
+  const double gained = sim.totals().momentum[1] - p0;
+  const SurfaceSampler& ss = sim.surface_sampler();
+  const double booked = -(ss.fields(0).shear_stress + ss.fields(1).shear_stress) * 1.0 /*area*/ * 100 *
+                        sim.settings().time_step / sim.settings().weight;
+  CHECK(gained > 0.0);
+  CHECK(booked == rel(gained, 1e-9));
+}
+
 TEST_CASE("The VHS viscosity formula of the code is Bird's eq. 4.62 and his tabulated argon value") {
   const Species& ar = species("Ar");
   CHECK(vhs_viscosity(ar, 273.0) == rel(chapman_enskog_viscosity(ar, 273.0), 1e-12));
