@@ -39,7 +39,7 @@
 
 namespace regolith::gas {
 
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+inline constexpr std::uint32_t checkpoint_format_version = 2;  // 2: cell stress and heat-flux moments
 
 namespace detail {
 inline constexpr char checkpoint_magic[8] = {'R', 'G', 'L', 'T', 'D', 'S', 'M', 'C'};
@@ -120,16 +120,18 @@ class CheckpointReader {
 
 // Every member of CellMoments, in a fixed order. A member added to CellMoments must be
 // added here too (the static_assert below stops the build until it is).
-static_assert(sizeof(CellMoments) == 12 * sizeof(double) + sizeof(std::vector<double>),
+static_assert(sizeof(CellMoments) == 18 * sizeof(double) + sizeof(std::vector<double>),
               "CellMoments gained a member: write and read it in checkpoint.hpp (write_moments, read_moments)");
 inline void write_moments(CheckpointWriter& w, const CellMoments& m) {
-  const std::array<double, 12> v{m.count,  m.mass,   m.momentum[0], m.momentum[1], m.momentum[2], m.mv2[0],
-                                 m.mv2[1], m.mv2[2], m.e_rot,       m.zeta_rot,    m.e_vib,       m.collisions};
+  const std::array<double, 18> v{m.count,         m.mass,           m.momentum[0],    m.momentum[1], m.momentum[2],
+                                 m.mv2[0],        m.mv2[1],         m.mv2[2],         m.e_rot,       m.zeta_rot,
+                                 m.e_vib,         m.collisions,     m.mv_cross[0],    m.mv_cross[1], m.mv_cross[2],
+                                 m.energy_flux[0], m.energy_flux[1], m.energy_flux[2]};
   w.pod(v);
   w.vec(m.species_count);
 }
 inline CellMoments read_moments(CheckpointReader& r, std::size_t species) {
-  const auto v = r.pod<std::array<double, 12>>();
+  const auto v = r.pod<std::array<double, 18>>();
   CellMoments m;
   m.count = v[0];
   m.mass = v[1];
@@ -141,6 +143,10 @@ inline CellMoments read_moments(CheckpointReader& r, std::size_t species) {
   m.zeta_rot = v[9];
   m.e_vib = v[10];
   m.collisions = v[11];
+  for (int d = 0; d < 3; ++d) {
+    m.mv_cross[d] = v[static_cast<std::size_t>(12 + d)];
+    m.energy_flux[d] = v[static_cast<std::size_t>(15 + d)];
+  }
   m.species_count = r.vec<double>(species);
   return m;
 }
