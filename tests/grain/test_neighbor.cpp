@@ -100,11 +100,15 @@ TEST_CASE("Contact histories survive list rebuilds and cell sorts") {
     fill_box(sim);
     return sim;
   };
-  auto steady = make(2e-3, 0);  // wide skin, never sorted
-  auto busy = make(2e-6, 1);    // rebuilt every step or two and re-sorted each time
-  // The packing is chaotic: round-off from pairs that flip orientation after a sort grows
-  // ~10x per 500 steps (measured), so compare after 4000 steps, when it is still ~1e-14 m.
-  const int steps = 4000;
+  // Both runs sort the grains at their first build (so they start from the same Morton
+  // order, not from the fill order): steady then never again, busy at every rebuild.
+  auto steady = make(2e-3, 1 << 30);  // wide skin, sorted once
+  auto busy = make(2e-6, 1);          // rebuilt every step or two and re-sorted each time
+  // The packing is chaotic: round-off from the changed summation order after a sort grows
+  // ~100x per 500 steps once the pile is loaded (measured: 6e-18 m at 2000 steps, 1e-14 m
+  // at 3000, 5e-10 m at 4000), so compare after 3000 steps. A history lost at rebuilds
+  // moves grains by 4e-5 m by then (measured with the carry-over disabled).
+  const int steps = 3000;
   steady.run(steps);
   busy.run(steps);
   CHECK(steady.rebuild_count() < steps / 100);

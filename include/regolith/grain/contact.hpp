@@ -24,6 +24,7 @@
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/grain/lanes.hpp"
 #include "regolith/grain/material.hpp"
 
 #if defined(__GNUC__)
@@ -49,6 +50,20 @@ struct ContactForce {
   Vec3 tangential;
 };
 
+/// One contact per lane, T = double or lanes::Lanes (the batched kernel of dem.hpp): the
+/// state of ContactState component-wise, the tangential history (read and updated), and
+/// the force on i with its tangential part. Laws write their formulas once, over T.
+template <class T>
+struct LaneContact {
+  T nx, ny, nz;     ///< unit normal from j to i
+  T overlap;        ///< [m]
+  T vx, vy, vz;     ///< contact-point velocity of i relative to j [m/s]
+  T m_eff, r_eff;   ///< [kg], [m]
+  T hx, hy, hz;     ///< tangential history [m]: stored value in, updated value out
+  T fx, fy, fz;     ///< force on i [N]
+  T ftx, fty, ftz;  ///< its tangential part [N]
+};
+
 /// Stability limit of velocity Verlet for a damped oscillator of stiffness k, mass m and
 /// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (PHYSICS-NOTES E).
 [[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) noexcept {
@@ -57,28 +72,65 @@ struct ContactForce {
 }
 
 namespace detail {
+// Branch-free over lanes: both sides of each choice are computed and one is selected (the
+// unused side may be NaN, e.g. 0/0, and is discarded). Sums are grouped as Eigen groups
+// its 3-vector reductions, (a0 b0 + a1 b1) + a2 b2, so that these forms reproduce the
+// Eigen formulation bit for bit.
+template <class T>
+REGOLITH_GRAIN_INLINE T dot3(T ax, T ay, T az, T bx, T by, T bz) noexcept {
+  return (ax * bx + ay * by) + az * bz;
+}
+
 // Turns the stored tangential displacement into the current tangent plane, keeping its
 // length (the contact frame rotates with the pair), then adds this step's slip.
-REGOLITH_GRAIN_INLINE void update_tangential_history(Vec3& xi, const Vec3& n, const Vec3& vt, double dt) noexcept {
-  const double xn = xi.dot(n);
-  if (xn != 0.0) {
-    const double before = xi.squaredNorm();
-    xi -= xn * n;
-    const double after = xi.squaredNorm();
-    if (after > 0.0) xi *= std::sqrt(before / after);
-  }
-  xi += vt * dt;
+template <class T>
+REGOLITH_GRAIN_INLINE void update_tangential_history(LaneContact<T>& c, T vtx, T vty, T vtz, double dt) noexcept {
+  using lanes::select;
+  using lanes::sqrt;
+  const T xn = dot3(c.hx, c.hy, c.hz, c.nx, c.ny, c.nz);
+  const T before = dot3(c.hx, c.hy, c.hz, c.hx, c.hy, c.hz);
+  T yx = c.hx - xn * c.nx, yy = c.hy - xn * c.ny, yz = c.hz - xn * c.nz;
+  const T after = dot3(yx, yy, yz, yx, yy, yz);
+  const T scale = sqrt(before / after);
+  const auto grow = after > 0.0;
+  yx = select(grow, yx * scale, yx), yy = select(grow, yy * scale, yy), yz = select(grow, yz * scale, yz);
+  const auto turn = xn != 0.0;
+  c.hx = select(turn, yx, c.hx) + vtx * dt;
+  c.hy = select(turn, yy, c.hy) + vty * dt;
+  c.hz = select(turn, yz, c.hz) + vtz * dt;
 }
 
 // Coulomb cut-off: if the trial force exceeds mu |F_n| the contact slides at the limit and
 // the spring is shortened to match (so that unloading starts from the sliding force).
-REGOLITH_GRAIN_INLINE void coulomb_limit(Vec3& ft, Vec3& xi, const Vec3& vt, double limit, double kt,
-                                         double ct) noexcept {
-  const double f2 = ft.squaredNorm();
-  if (f2 > limit * limit) {
-    ft *= limit / std::sqrt(f2);
-    if (kt > 0.0) xi = -(ft + ct * vt) / kt;
-  }
+template <class T, class M>
+REGOLITH_GRAIN_INLINE void coulomb_limit(LaneContact<T>& c, T vtx, T vty, T vtz, T limit, T kt, M kt_positive,
+                                         T ct) noexcept {
+  using lanes::select;
+  using lanes::sqrt;
+  const T f2 = dot3(c.ftx, c.fty, c.ftz, c.ftx, c.fty, c.ftz);
+  const auto slide = f2 > limit * limit;
+  if (!lanes::any(slide)) return;  // all lanes stick: nothing to select
+  const T s = limit / sqrt(f2);
+  c.ftx = select(slide, c.ftx * s, c.ftx), c.fty = select(slide, c.fty * s, c.fty);
+  c.ftz = select(slide, c.ftz * s, c.ftz);
+  const auto reset = slide & kt_positive;
+  c.hx = select(reset, -(c.ftx + ct * vtx) / kt, c.hx);
+  c.hy = select(reset, -(c.fty + ct * vty) / kt, c.hy);
+  c.hz = select(reset, -(c.ftz + ct * vtz) / kt, c.hz);
+}
+
+// ContactState and history into one scalar lane, and the result back.
+REGOLITH_GRAIN_INLINE LaneContact<double> to_lane(const ContactState& s, const Vec3& xi) noexcept {
+  LaneContact<double> c{};
+  c.nx = s.normal[0], c.ny = s.normal[1], c.nz = s.normal[2], c.overlap = s.overlap;
+  c.vx = s.relative_velocity[0], c.vy = s.relative_velocity[1], c.vz = s.relative_velocity[2];
+  c.m_eff = s.effective_mass, c.r_eff = s.effective_radius;
+  c.hx = xi[0], c.hy = xi[1], c.hz = xi[2];
+  return c;
+}
+REGOLITH_GRAIN_INLINE ContactForce from_lane(const LaneContact<double>& c, Vec3& xi) noexcept {
+  xi = Vec3(c.hx, c.hy, c.hz);
+  return {Vec3(c.fx, c.fy, c.fz), Vec3(c.ftx, c.fty, c.ftz)};
 }
 }  // namespace detail
 
@@ -97,6 +149,16 @@ concept ContactLaw = std::copy_constructible<L> &&
     { law.energy(p, c, h) } -> std::convertible_to<double>;
     { law.critical_step(p, x, x) } -> std::convertible_to<double>;
   };
+
+/// Optional, for speed: the law's formulas over lanes (T = double and lanes::Lanes), one
+/// contact per lane with shared parameters. dem.hpp then runs grain-grain contacts
+/// lanes::width at a time; force() must equal force_lanes<double>.
+template <class L>
+concept LaneContactLaw = ContactLaw<L> && std::same_as<typename L::History, Vec3> && requires(const L& law, const typename L::Params& p,
+                                                   LaneContact<double>& c, LaneContact<lanes::Lanes>& cl, double dt) {
+  { law.force_lanes(p, c, dt) } noexcept;
+  { law.force_lanes(p, cl, dt) } noexcept;
+};
 // clang-format on
 
 /// No contacts at all (a dilute spray): the simulation builds no neighbour list and stores
@@ -148,17 +210,26 @@ struct LinearSpringDashpot {
 
   [[nodiscard]] REGOLITH_GRAIN_INLINE ContactForce force(const Params& p, const ContactState& c, History& xi,
                                                          double dt) const noexcept {
-    const Vec3& n = c.normal;
-    const double vn = c.relative_velocity.dot(n);
-    const double cn =
-        p.damp_mass * c.effective_mass + (p.damp_sqrt != 0.0 ? p.damp_sqrt * std::sqrt(c.effective_mass) : 0.0);
-    const double fn = p.kn * c.overlap - cn * vn;  // delta_dot = -v_n
-    const Vec3 vt = c.relative_velocity - vn * n;
-    detail::update_tangential_history(xi, n, vt, dt);
-    const double ct = p.damp_t * c.effective_mass;
-    Vec3 ft = -p.kt * xi - ct * vt;
-    detail::coulomb_limit(ft, xi, vt, p.mu * std::max(fn, 0.0), p.kt, ct);
-    return {fn * n + ft, ft};
+    LaneContact<double> l = detail::to_lane(c, xi);
+    force_lanes(p, l, dt);
+    return detail::from_lane(l, xi);
+  }
+
+  template <class T>
+  REGOLITH_GRAIN_INLINE void force_lanes(const Params& p, LaneContact<T>& c, double dt) const noexcept {
+    using lanes::select;
+    using lanes::sqrt;
+    const T vn = detail::dot3(c.vx, c.vy, c.vz, c.nx, c.ny, c.nz);
+    const T cn = p.damp_mass * c.m_eff + (p.damp_sqrt != 0.0 ? p.damp_sqrt * sqrt(c.m_eff) : T{});
+    const T fn = p.kn * c.overlap - cn * vn;  // delta_dot = -v_n
+    const T vtx = c.vx - vn * c.nx, vty = c.vy - vn * c.ny, vtz = c.vz - vn * c.nz;
+    detail::update_tangential_history(c, vtx, vty, vtz, dt);
+    const T ct = p.damp_t * c.m_eff;
+    c.ftx = -p.kt * c.hx - ct * vtx, c.fty = -p.kt * c.hy - ct * vty, c.ftz = -p.kt * c.hz - ct * vtz;
+    const T limit = p.mu * select(fn < 0.0, T{}, fn);
+    const T kt = T{} + p.kt;
+    detail::coulomb_limit(c, vtx, vty, vtz, limit, kt, kt > 0.0, ct);
+    c.fx = fn * c.nx + c.ftx, c.fy = fn * c.ny + c.fty, c.fz = fn * c.nz + c.ftz;
   }
 
   [[nodiscard]] double energy(const Params& p, const ContactState& c, const History& xi) const noexcept {
@@ -201,18 +272,27 @@ struct HertzMindlin {
 
   [[nodiscard]] REGOLITH_GRAIN_INLINE ContactForce force(const Params& p, const ContactState& c, History& xi,
                                                          double dt) const noexcept {
+    LaneContact<double> l = detail::to_lane(c, xi);
+    force_lanes(p, l, dt);
+    return detail::from_lane(l, xi);
+  }
+
+  template <class T>
+  REGOLITH_GRAIN_INLINE void force_lanes(const Params& p, LaneContact<T>& c, double dt) const noexcept {
+    using lanes::select;
+    using lanes::sqrt;
     constexpr double k_damp = 1.8257418583505538;  // 2 sqrt(5/6)
-    const Vec3& n = c.normal;
-    const double root = std::sqrt(c.effective_radius * c.overlap);
-    const double sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
-    const double vn = c.relative_velocity.dot(n);
-    const double fn = 2.0 / 3.0 * sn * c.overlap - k_damp * p.beta * std::sqrt(sn * c.effective_mass) * vn;
-    const Vec3 vt = c.relative_velocity - vn * n;
-    detail::update_tangential_history(xi, n, vt, dt);
-    const double ct = k_damp * p.beta * std::sqrt(st * c.effective_mass);
-    Vec3 ft = -st * xi - ct * vt;
-    detail::coulomb_limit(ft, xi, vt, p.mu * std::max(fn, 0.0), st, ct);
-    return {fn * n + ft, ft};
+    const T root = sqrt(c.r_eff * c.overlap);
+    const T sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
+    const T vn = detail::dot3(c.vx, c.vy, c.vz, c.nx, c.ny, c.nz);
+    const T fn = 2.0 / 3.0 * sn * c.overlap - k_damp * p.beta * sqrt(sn * c.m_eff) * vn;
+    const T vtx = c.vx - vn * c.nx, vty = c.vy - vn * c.ny, vtz = c.vz - vn * c.nz;
+    detail::update_tangential_history(c, vtx, vty, vtz, dt);
+    const T ct = k_damp * p.beta * sqrt(st * c.m_eff);
+    c.ftx = -st * c.hx - ct * vtx, c.fty = -st * c.hy - ct * vty, c.ftz = -st * c.hz - ct * vtz;
+    const T limit = p.mu * select(fn < 0.0, T{}, fn);
+    detail::coulomb_limit(c, vtx, vty, vtz, limit, st, st > 0.0, ct);
+    c.fx = fn * c.nx + c.ftx, c.fy = fn * c.ny + c.fty, c.fz = fn * c.nz + c.ftz;
   }
 
   [[nodiscard]] double energy(const Params& p, const ContactState& c, const History& xi) const noexcept {
@@ -237,5 +317,6 @@ struct HertzMindlin {
 static_assert(ContactLaw<NoContact>);
 static_assert(ContactLaw<LinearSpringDashpot>);
 static_assert(ContactLaw<HertzMindlin>);
+static_assert(LaneContactLaw<LinearSpringDashpot> && LaneContactLaw<HertzMindlin>);
 
 }  // namespace regolith::grain

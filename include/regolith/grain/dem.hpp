@@ -31,6 +31,7 @@
 #include "regolith/grain/forces.hpp"
 #include "regolith/grain/grains.hpp"
 #include "regolith/grain/integrator.hpp"
+#include "regolith/grain/lanes.hpp"
 #include "regolith/grain/material.hpp"
 #include "regolith/grain/neighbor.hpp"
 #include "regolith/grain/wall.hpp"
@@ -318,12 +319,14 @@ class Dem {
     }
   }
 
-  /// Bytes of simulation state per grain (store, list, histories, per-entry reactions).
+  /// Bytes of simulation state per grain (store, list, histories, cross-block reactions).
   [[nodiscard]] double bytes_per_grain() const {
     const double n = std::max<double>(1.0, static_cast<double>(grains_.size()));
     const double entries = static_cast<double>(list_.size());
     return static_cast<double>(Grains::bytes_per_grain()) +
-           (static_cast<double>(list_.bytes()) + entries * (sizeof(History) + sizeof(Reaction) + 1.0)) / n +
+           (static_cast<double>(list_.bytes()) + entries * (sizeof(History) + sizeof(std::int32_t) + 1.0) +
+            static_cast<double>(reactions_.size() * sizeof(Reaction) + cross_offsets_.size() * sizeof(std::int32_t))) /
+               n +
            static_cast<double>(contact_walls_.size()) * sizeof(History) + sizeof(Index);
   }
 
@@ -488,8 +491,7 @@ class Dem {
         for (Index i = 0; i < n; ++i) r_max = std::max(r_max, grains_.radius(i));
         CellGrid grid;
         grid.build(grains_, dom, 2.0 * r_max + s);
-        std::vector<Index> order(grid.members().begin(), grid.members().end());
-        reorder(order);
+        reorder(grid.morton_order());
       }
       VerletList fresh;
       fresh.build(grains_, dom, s);
@@ -520,11 +522,36 @@ class Dem {
       list_ = std::move(fresh);
       history_.swap(hist);
       active_.swap(active);
-      reactions_.assign(static_cast<std::size_t>(entries), Reaction{Vec3::Zero(), Vec3::Zero()});
+      build_cross();
       for (Index i = 0; i < n; ++i) listed_index_[static_cast<std::size_t>(i)] = i;
       list_dirty_ = false;
       ++rebuilds_;
     }
+  }
+
+  // The cross-block transpose: for each grain j, the entries (i, j) with i in an earlier
+  // block, in increasing entry order; cross_slot_[k] is entry k's place in it (or -1).
+  void build_cross() {
+    const Index n = list_.grains();
+    const std::int32_t* toff = list_.transpose_offsets();
+    const std::int32_t* tent = list_.transpose_entries();
+    const std::int32_t* offsets = list_.offsets();
+    std::vector<std::int32_t> owner(static_cast<std::size_t>(list_.size()));
+    for (Index i = 0; i < n; ++i)
+      for (std::int32_t k = offsets[i]; k < offsets[i + 1]; ++k)
+        owner[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
+    cross_slot_.assign(owner.size(), -1);
+    cross_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
+    std::int32_t count = 0;
+    for (Index j = 0; j < n; ++j) {
+      for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
+        const std::int32_t k = tent[m];
+        if (owner[static_cast<std::size_t>(k)] / block_grains != j / block_grains)
+          cross_slot_[static_cast<std::size_t>(k)] = count++;
+      }
+      cross_offsets_[static_cast<std::size_t>(j) + 1] = count;
+    }
+    reactions_.assign(static_cast<std::size_t>(count), Reaction{Vec3::Zero(), Vec3::Zero()});
   }
 
   [[nodiscard]] Vec3 contact_velocity_wall(Index i, const Vec3& n) const {
@@ -554,7 +581,136 @@ class Dem {
     double ratio = 0.0;
   };
 
+  // Scratch of one thread for one tile of grains: the touching entries of the tile's rows,
+  // compacted (so the contact loop has no branch on touching), and their results.
+  struct Tile {
+    std::vector<std::int32_t> i, j, k;
+    std::vector<double> dx, dy, dz, r2;
+    // kernel results, SoA: force, n x F_t, history, overlap
+    std::vector<double> fx, fy, fz, qx, qy, qz, hx, hy, hz, overlap;
+    std::vector<History> hist;  // updated histories (laws without lanes)
+    void reserve(std::size_t m) {
+      m += lanes::width;  // room to pad the last pack
+      if (i.size() >= m) return;
+      i.resize(m), j.resize(m), k.resize(m), dx.resize(m), dy.resize(m), dz.resize(m), r2.resize(m);
+      for (auto* a : {&fx, &fy, &fz, &qx, &qy, &qz, &hx, &hy, &hz, &overlap}) a->resize(m);
+      if constexpr (!LaneContactLaw<Law>) hist.resize(m);
+    }
+  };
+  static constexpr Index tile_grains = 64;
+  // Fixed blocks of the force pass (see compute_forces); with grains in Morton order ~80%
+  // of the pairs of a block stay inside it.
+  static constexpr Index block_grains = 1024;
+
+  // Pass B's contact kernel over the tile's m touching entries, width_of<T> at a time
+  // (the last pack padded with copies of contact 0, whose results are discarded).
+  template <class T>
+  void lane_contacts(Tile& tile, std::size_t m, const Params& shared, double dt) const {
+    constexpr std::size_t W = lanes::width_of<T>;
+    const std::size_t nm = materials_.size();
+    const double* x = grains_.x_data();
+    (void)x;
+    const double* v = grains_.v_data();
+    const double* w = grains_.w_data();
+    const double* rad = grains_.radius_data();
+    const double* im = grains_.inv_mass_data();
+    const int* mat = grains_.material_data();
+    const double* hist = history_.data()->data();
+    const std::size_t padded = (m + W - 1) / W * W;
+    for (std::size_t c = m; c < padded; ++c) {
+      tile.i[c] = tile.i[0], tile.j[c] = tile.j[0], tile.k[c] = tile.k[0];
+      tile.dx[c] = tile.dx[0], tile.dy[c] = tile.dy[0], tile.dz[c] = tile.dz[0], tile.r2[c] = tile.r2[0];
+    }
+    const std::int32_t* ci = tile.i.data();
+    const std::int32_t* cj = tile.j.data();
+    const std::int32_t* ck = tile.k.data();
+    for (std::size_t c0 = 0; c0 < padded; c0 += W) {
+      const std::int32_t* I = ci + c0;
+      const std::int32_t* J = cj + c0;
+      const std::int32_t* K = ck + c0;
+      auto gather = [&](const double* a, const std::int32_t* idx, int stride, int off) {
+        T r{};
+        for (std::size_t l = 0; l < W; ++l) lanes::set_lane(r, l, a[stride * idx[l] + off]);
+        return r;
+      };
+      const T r2 = lanes::load<T>(tile.r2.data() + c0);
+      const T r = lanes::sqrt(r2);
+      const T inv_r = 1.0 / r;
+      LaneContact<T> lc;
+      lc.nx = lanes::load<T>(tile.dx.data() + c0) * inv_r;
+      lc.ny = lanes::load<T>(tile.dy.data() + c0) * inv_r;
+      lc.nz = lanes::load<T>(tile.dz.data() + c0) * inv_r;
+      const T ri = gather(rad, I, 1, 0), rj = gather(rad, J, 1, 0);
+      const T rs = ri + rj;
+      lc.overlap = rs - r;
+      const T sx = ri * gather(w, I, 3, 0) + rj * gather(w, J, 3, 0);
+      const T sy = ri * gather(w, I, 3, 1) + rj * gather(w, J, 3, 1);
+      const T sz = ri * gather(w, I, 3, 2) + rj * gather(w, J, 3, 2);
+      lc.vx = (gather(v, I, 3, 0) - gather(v, J, 3, 0)) - (sy * lc.nz - sz * lc.ny);
+      lc.vy = (gather(v, I, 3, 1) - gather(v, J, 3, 1)) - (sz * lc.nx - sx * lc.nz);
+      lc.vz = (gather(v, I, 3, 2) - gather(v, J, 3, 2)) - (sx * lc.ny - sy * lc.nx);
+      lc.m_eff = 1.0 / (gather(im, I, 1, 0) + gather(im, J, 1, 0));
+      lc.r_eff = ri * rj / rs;
+      lc.hx = gather(hist, K, 3, 0), lc.hy = gather(hist, K, 3, 1), lc.hz = gather(hist, K, 3, 2);
+      if constexpr (W == 1) {
+        law_.force_lanes(pair_params_[static_cast<std::size_t>(mat[I[0]]) * nm + static_cast<std::size_t>(mat[J[0]])],
+                         lc, dt);
+      } else {
+        law_.force_lanes(shared, lc, dt);
+      }
+      lanes::store(tile.fx.data() + c0, lc.fx), lanes::store(tile.fy.data() + c0, lc.fy);
+      lanes::store(tile.fz.data() + c0, lc.fz);
+      lanes::store(tile.qx.data() + c0, lc.ny * lc.ftz - lc.nz * lc.fty);
+      lanes::store(tile.qy.data() + c0, lc.nz * lc.ftx - lc.nx * lc.ftz);
+      lanes::store(tile.qz.data() + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
+      lanes::store(tile.hx.data() + c0, lc.hx), lanes::store(tile.hy.data() + c0, lc.hy);
+      lanes::store(tile.hz.data() + c0, lc.hz);
+      lanes::store(tile.overlap.data() + c0, lc.overlap);
+    }
+  }
+
+  // The same for a law without lanes: law.force() per contact.
+  void generic_contacts(Tile& tile, std::size_t m, double dt) const {
+    const std::size_t nm = materials_.size();
+    const double* v = grains_.v_data();
+    const double* w = grains_.w_data();
+    const double* rad = grains_.radius_data();
+    const double* im = grains_.inv_mass_data();
+    const int* mat = grains_.material_data();
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::int32_t i = tile.i[c], j = tile.j[c], k = tile.k[c];
+      const double ri = rad[i], rj = rad[j], rs = ri + rj;
+      const double r = std::sqrt(tile.r2[c]);
+      const double inv_r = 1.0 / r;
+      ContactState cs;
+      cs.normal = Vec3(tile.dx[c] * inv_r, tile.dy[c] * inv_r, tile.dz[c] * inv_r);
+      cs.overlap = rs - r;
+      const Vec3 wsum =
+          ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) + rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
+      cs.relative_velocity = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]) -
+                             wsum.cross(cs.normal);
+      cs.effective_mass = 1.0 / (im[i] + im[j]);
+      cs.effective_radius = ri * rj / rs;
+      History h = history_[static_cast<std::size_t>(k)];
+      const ContactForce cf =
+          law_.force(pair_params_[static_cast<std::size_t>(mat[i]) * nm + static_cast<std::size_t>(mat[j])], cs, h, dt);
+      const Vec3 q = cs.normal.cross(cf.tangential);
+      tile.fx[c] = cf.force[0], tile.fy[c] = cf.force[1], tile.fz[c] = cf.force[2];
+      tile.qx[c] = q[0], tile.qy[c] = q[1], tile.qz[c] = q[2];
+      tile.hist[c] = h;
+      tile.overlap[c] = cs.overlap;
+    }
+  }
+
   // Pass B. Commit = false evaluates forces without advancing histories (set-up).
+  //
+  // Grains are processed in fixed blocks of block_grains (independent of the thread
+  // count), each block by one thread in a fixed order, tile by tile: external forces and
+  // walls for the block's grains, then each tile's touching entries (screened and
+  // compacted), the contact kernel over them, and the sums. A pair whose partner j lies
+  // in the same block adds its reaction to j directly; a pair reaching into a later block
+  // stores it in its slot of the cross-block transpose, which pass C gathers. Every sum
+  // is therefore taken in an order fixed by the grain order alone.
   template <bool Commit>
   void compute_forces() {
     const Index n = grains_.size();
@@ -569,15 +725,20 @@ class Dem {
     double* tq = grains_.t_data();
     const std::size_t nm = materials_.size();
     const double frac = settings_.max_overlap_fraction;
-    const int nt = max_threads();
-    std::vector<OverlapFault> faults(static_cast<std::size_t>(nt));
+    const Index blocks = (n + block_grains - 1) / block_grains;
+    std::vector<OverlapFault> faults(static_cast<std::size_t>(blocks));
     [[maybe_unused]] const std::int32_t* offsets = list_.offsets();
     [[maybe_unused]] const std::int32_t* partners = list_.partners();
     [[maybe_unused]] const MinimumImage image = list_.image();
-    [[maybe_unused]] const std::int32_t* slots = list_.transpose_slots();
-    detail::parallel_chunks(n, [&](Index b, Index e, int t) {
+    [[maybe_unused]] const std::int32_t* cross = cross_slot_.data();
+    const int nt = max_threads();
+    if (tiles_.size() < static_cast<std::size_t>(nt)) tiles_.resize(static_cast<std::size_t>(nt));
+    auto block = [&](Index blk, int t) {
       OverlapFault fault;
-      for (Index i = b; i < e; ++i) {
+      Tile& tile = tiles_[static_cast<std::size_t>(t)];
+      const Index bb = blk * block_grains, be = std::min(n, bb + block_grains);
+      // external forces and walls
+      for (Index i = bb; i < be; ++i) {
         Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
         std::apply([&](const auto&... fs) { (fs.add_force(grains_, i, fi), ...); }, forces_);
         if constexpr (Law::enabled) {
@@ -601,49 +762,87 @@ class Dem {
             fi += cf.force;
             ti -= ri * wall.normal.cross(cf.tangential);
           }
-          const Params* row_params = pair_params_.data() + static_cast<std::size_t>(mat[i]) * nm;
-          for (std::int32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-            const std::int32_t j = partners[k];
-            double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
-            image.apply(d);
-            const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            const double rj = rad[j], rs = ri + rj;
-            std::uint8_t& act = active_[static_cast<std::size_t>(k)];
-            if (r2 >= rs * rs) {
-              if (act) {  // contact ended: clear its history and its reaction once
-                act = 0;
-                if constexpr (Commit) history_[static_cast<std::size_t>(k)] = zero_history();
-                reactions_[static_cast<std::size_t>(slots[k])] = {Vec3::Zero(), Vec3::Zero()};
-              }
-              continue;
-            }
-            act = 1;
-            const double r = std::sqrt(r2);
-            const double inv_r = 1.0 / r;
-            ContactState c;
-            c.normal = Vec3(d[0] * inv_r, d[1] * inv_r, d[2] * inv_r);
-            c.overlap = rs - r;
-            if (c.overlap > frac * std::min(ri, rj) && fault.i < 0) fault = {i, j, c.overlap / std::min(ri, rj)};
-            const Vec3 wsum = ri * wi + rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
-            c.relative_velocity = vi - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]) - wsum.cross(c.normal);
-            c.effective_mass = 1.0 / (im[i] + im[j]);
-            c.effective_radius = ri * rj / rs;
-            History& h = history_[static_cast<std::size_t>(k)];
-            History trial = h;
-            const ContactForce cf = law_.force(row_params[mat[j]], c, trial, dt);
-            if constexpr (Commit) h = trial;
-            const Vec3 nxt = c.normal.cross(cf.tangential);
-            fi += cf.force;
-            ti -= ri * nxt;
-            Reaction& re = reactions_[static_cast<std::size_t>(slots[k])];
-            re.force = -cf.force;
-            re.torque = -rj * nxt;
-          }
         }
         for (int d = 0; d < 3; ++d) f[3 * i + d] = fi[d], tq[3 * i + d] = ti[d];
       }
-      faults[static_cast<std::size_t>(t)] = fault;
-    });
+      if constexpr (Law::enabled) {
+        for (Index tb = bb; tb < be; tb += tile_grains) {
+          const Index te = std::min(be, tb + tile_grains);
+          tile.reserve(static_cast<std::size_t>(offsets[te] - offsets[tb]));
+          std::int32_t* ci = tile.i.data();
+          std::int32_t* cj = tile.j.data();
+          std::int32_t* ck = tile.k.data();
+          double* cdx = tile.dx.data();
+          double* cdy = tile.dy.data();
+          double* cdz = tile.dz.data();
+          double* cr2 = tile.r2.data();
+          // screen the tile's entries: touching ones are appended without a branch
+          std::size_t m = 0;
+          for (Index i = tb; i < te; ++i) {
+            const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2], ri = rad[i];
+            for (std::int32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+              const std::int32_t j = partners[k];
+              double d[3] = {xi0 - x[3 * j], xi1 - x[3 * j + 1], xi2 - x[3 * j + 2]};
+              image.apply(d);
+              const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+              const double rs = ri + rad[j];
+              const bool touching = r2 < rs * rs;
+              ci[m] = static_cast<std::int32_t>(i), cj[m] = j, ck[m] = k;
+              cdx[m] = d[0], cdy[m] = d[1], cdz[m] = d[2], cr2[m] = r2;
+              const bool ended = (active_[static_cast<std::size_t>(k)] != 0) & !touching;
+              if (ended) {  // contact ended (rare; no branch on touching)
+                active_[static_cast<std::size_t>(k)] = 0;
+                if constexpr (Commit) history_[static_cast<std::size_t>(k)] = zero_history();
+                if (cross[k] >= 0) reactions_[static_cast<std::size_t>(cross[k])] = {Vec3::Zero(), Vec3::Zero()};
+              }
+              m += touching;
+            }
+          }
+          if (m == 0) continue;
+          if constexpr (LaneContactLaw<Law>) {
+            if (nm == 1)
+              lane_contacts<lanes::Lanes>(tile, m, pair_params_[0], dt);
+            else
+              lane_contacts<double>(tile, m, pair_params_[0], dt);
+          } else {
+            generic_contacts(tile, m, dt);
+          }
+          // histories, sums in entry order: on i, and on j in this block or its cross slot
+          for (std::size_t c = 0; c < m; ++c) {
+            const std::int32_t i = ci[c], j = cj[c], k = ck[c];
+            const double ri = rad[i], rj = rad[j];
+            const double ov = tile.overlap[c];
+            if (ov > frac * std::min(ri, rj) && fault.i < 0) fault = {i, j, ov / std::min(ri, rj)};
+            if constexpr (Commit) {
+              if constexpr (LaneContactLaw<Law>)
+                history_[static_cast<std::size_t>(k)] = Vec3(tile.hx[c], tile.hy[c], tile.hz[c]);
+              else
+                history_[static_cast<std::size_t>(k)] = tile.hist[c];
+            }
+            active_[static_cast<std::size_t>(k)] = 1;
+            const double F[3] = {tile.fx[c], tile.fy[c], tile.fz[c]};
+            const double q[3] = {tile.qx[c], tile.qy[c], tile.qz[c]};
+            for (int d = 0; d < 3; ++d) f[3 * i + d] += F[d], tq[3 * i + d] -= ri * q[d];
+            if (j < be) {
+              for (int d = 0; d < 3; ++d) f[3 * j + d] -= F[d], tq[3 * j + d] -= rj * q[d];
+            } else {
+              Reaction& re = reactions_[static_cast<std::size_t>(cross[k])];
+              for (int d = 0; d < 3; ++d) re.force[d] = -F[d], re.torque[d] = -rj * q[d];
+            }
+          }
+        }
+      }
+      faults[static_cast<std::size_t>(blk)] = fault;
+    };
+#ifdef _OPENMP
+    if (n >= detail::parallel_min_grains && nt > 1) {
+#pragma omp parallel for schedule(dynamic, 1)
+      for (Index blk = 0; blk < blocks; ++blk) block(blk, omp_get_thread_num());
+    } else
+#endif
+    {
+      for (Index blk = 0; blk < blocks; ++blk) block(blk, 0);
+    }
     for (const auto& fault : faults) {
       if (fault.i < 0) continue;
       std::string msg =
@@ -668,7 +867,7 @@ class Dem {
     const Index n = grains_.size();
     double* f = grains_.f_data();
     double* tq = grains_.t_data();
-    [[maybe_unused]] const std::int32_t* toff = list_.transpose_offsets();
+    [[maybe_unused]] const std::int32_t* toff = cross_offsets_.data();
     const Kinematics kin = kinematics();
     const double dt = settings_.time_step;
     constexpr bool heats = (HeatSource<Forces> || ...);
@@ -677,9 +876,9 @@ class Dem {
       for (Index j = b; j < e; ++j) {
         if constexpr (Law::enabled) {
           Vec3 fj(f[3 * j], f[3 * j + 1], f[3 * j + 2]), tj(tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]);
-          // inactive entries hold zero reactions: sum without branching
+          // reactions of pairs from earlier blocks; inactive entries hold zero reactions
           for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
-            const Reaction& re = reactions_[static_cast<std::size_t>(m)];  // stored in transposed order
+            const Reaction& re = reactions_[static_cast<std::size_t>(m)];
             fj += re.force;
             tj += re.torque;
           }
@@ -723,7 +922,9 @@ class Dem {
   VerletList list_;
   std::vector<History> history_;
   std::vector<std::uint8_t> active_;
-  std::vector<Reaction> reactions_;
+  std::vector<Reaction> reactions_;  // per cross-block entry, by partner
+  std::vector<std::int32_t> cross_slot_, cross_offsets_;
+  std::vector<Tile> tiles_;
   std::vector<Index> listed_index_;
   bool list_dirty_ = true, forces_valid_ = false;
   long long step_ = 0, rebuilds_ = 0;
