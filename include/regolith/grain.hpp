@@ -6,6 +6,7 @@
 #include "regolith/grain/forces.hpp"
 #include "regolith/grain/grains.hpp"
 #include "regolith/grain/integrator.hpp"
+#include "regolith/grain/lanes.hpp"
 #include "regolith/grain/material.hpp"
 #include "regolith/grain/neighbor.hpp"
 #include "regolith/grain/timestep.hpp"

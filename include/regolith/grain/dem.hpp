@@ -5,13 +5,18 @@
 // grain-grain and grain-wall contact, an integrator, and any number of external forces
 // (Gravity, FieldForce for the coupling). A step is three fused per-grain passes:
 //   A  integrator.before_force, elastic walls, outlets, displacement since the list build
-//   B  external forces, wall contacts, and the pair forces of grain i's half-list row
-//      (the reaction on j is stored per list entry)
-//   C  gather of the stored reactions in fixed order (transpose of the list), then
-//      integrator.after_force and the grain heating
-// so every sum is done by one thread in a fixed order: results are bitwise identical for
-// any thread count. Contact history lives per list entry and per (wall, grain) and is
-// carried across list rebuilds, cell sorts, insertion and removal.
+//   B  in fixed blocks of grains (1024, whatever the thread count), tile by tile:
+//      external forces and wall contacts; the half-list entries of the tile screened
+//      and the touching ones compacted; the contact law over them lanes::width at a time
+//      (lanes.hpp); the sums on i, and on j when j is in the same block, else into j's
+//      slot of the cross-block transpose
+//   C  gather of the cross-block reactions in fixed order, then integrator.after_force
+//      and the grain heating
+// so every sum is taken in an order fixed by the grain order alone: results are bitwise
+// identical for any thread count. Grains are sorted along a Morton curve of the cells at
+// list builds (every sort_every-th), which keeps ~80% of the pairs inside a block.
+// Contact history lives per list entry and per (wall, grain) and is carried across list
+// rebuilds, sorts, insertion and removal.
 #pragma once
 
 #include <algorithm>
@@ -43,7 +48,7 @@ struct DemSettings {
   Domain domain;                       ///< cell-grid box, periodic axes
   double skin = 0.0;                   ///< Verlet skin [m]; 0: 0.2 R_max at the first build
   double max_overlap_fraction = 0.25;  ///< overlap / min(R_i, R_j) beyond which a run fails
-  int sort_every = 20;                 ///< sort grains by cell every n-th list rebuild (0: never)
+  int sort_every = 20;                 ///< Morton-sort grains by cell every n-th list rebuild (0: never)
 };
 
 template <ContactLaw Law = LinearSpringDashpot, Integrator Integ = VelocityVerlet, ExternalForce... Forces>
@@ -324,7 +329,7 @@ class Dem {
     const double n = std::max<double>(1.0, static_cast<double>(grains_.size()));
     const double entries = static_cast<double>(list_.size());
     return static_cast<double>(Grains::bytes_per_grain()) +
-           (static_cast<double>(list_.bytes()) + entries * (sizeof(History) + sizeof(std::int32_t) + 1.0) +
+           (static_cast<double>(list_.bytes()) + entries * (sizeof(History) + 2 * sizeof(std::int32_t) + 1.0) +
             static_cast<double>(reactions_.size() * sizeof(Reaction) + cross_offsets_.size() * sizeof(std::int32_t))) /
                n +
            static_cast<double>(contact_walls_.size()) * sizeof(History) + sizeof(Index);
@@ -536,7 +541,8 @@ class Dem {
     const std::int32_t* toff = list_.transpose_offsets();
     const std::int32_t* tent = list_.transpose_entries();
     const std::int32_t* offsets = list_.offsets();
-    std::vector<std::int32_t> owner(static_cast<std::size_t>(list_.size()));
+    std::vector<std::int32_t>& owner = owner_;
+    owner.resize(static_cast<std::size_t>(list_.size()));
     for (Index i = 0; i < n; ++i)
       for (std::int32_t k = offsets[i]; k < offsets[i + 1]; ++k)
         owner[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
@@ -608,8 +614,6 @@ class Dem {
   void lane_contacts(Tile& tile, std::size_t m, const Params& shared, double dt) const {
     constexpr std::size_t W = lanes::width_of<T>;
     const std::size_t nm = materials_.size();
-    const double* x = grains_.x_data();
-    (void)x;
     const double* v = grains_.v_data();
     const double* w = grains_.w_data();
     const double* rad = grains_.radius_data();
@@ -621,9 +625,16 @@ class Dem {
       tile.i[c] = tile.i[0], tile.j[c] = tile.j[0], tile.k[c] = tile.k[0];
       tile.dx[c] = tile.dx[0], tile.dy[c] = tile.dy[0], tile.dz[c] = tile.dz[0], tile.r2[c] = tile.r2[0];
     }
-    const std::int32_t* ci = tile.i.data();
-    const std::int32_t* cj = tile.j.data();
-    const std::int32_t* ck = tile.k.data();
+    const std::int32_t* const ci = tile.i.data();
+    const std::int32_t* const cj = tile.j.data();
+    const std::int32_t* const ck = tile.k.data();
+    const double *const t_dx = tile.dx.data(), *const t_dy = tile.dy.data(), *const t_dz = tile.dz.data();
+    const double* const t_r2 = tile.r2.data();
+    double *const t_fx = tile.fx.data(), *const t_fy = tile.fy.data(), *const t_fz = tile.fz.data();
+    double *const t_qx = tile.qx.data(), *const t_qy = tile.qy.data(), *const t_qz = tile.qz.data();
+    double *const t_hx = tile.hx.data(), *const t_hy = tile.hy.data(), *const t_hz = tile.hz.data();
+    double* const t_ov = tile.overlap.data();
+    const Params p_shared = shared;
     for (std::size_t c0 = 0; c0 < padded; c0 += W) {
       const std::int32_t* I = ci + c0;
       const std::int32_t* J = cj + c0;
@@ -633,13 +644,13 @@ class Dem {
         for (std::size_t l = 0; l < W; ++l) lanes::set_lane(r, l, a[stride * idx[l] + off]);
         return r;
       };
-      const T r2 = lanes::load<T>(tile.r2.data() + c0);
+      const T r2 = lanes::load<T>(t_r2 + c0);
       const T r = lanes::sqrt(r2);
       const T inv_r = 1.0 / r;
       LaneContact<T> lc;
-      lc.nx = lanes::load<T>(tile.dx.data() + c0) * inv_r;
-      lc.ny = lanes::load<T>(tile.dy.data() + c0) * inv_r;
-      lc.nz = lanes::load<T>(tile.dz.data() + c0) * inv_r;
+      lc.nx = lanes::load<T>(t_dx + c0) * inv_r;
+      lc.ny = lanes::load<T>(t_dy + c0) * inv_r;
+      lc.nz = lanes::load<T>(t_dz + c0) * inv_r;
       const T ri = gather(rad, I, 1, 0), rj = gather(rad, J, 1, 0);
       const T rs = ri + rj;
       lc.overlap = rs - r;
@@ -656,16 +667,16 @@ class Dem {
         law_.force_lanes(pair_params_[static_cast<std::size_t>(mat[I[0]]) * nm + static_cast<std::size_t>(mat[J[0]])],
                          lc, dt);
       } else {
-        law_.force_lanes(shared, lc, dt);
+        law_.force_lanes(p_shared, lc, dt);
       }
-      lanes::store(tile.fx.data() + c0, lc.fx), lanes::store(tile.fy.data() + c0, lc.fy);
-      lanes::store(tile.fz.data() + c0, lc.fz);
-      lanes::store(tile.qx.data() + c0, lc.ny * lc.ftz - lc.nz * lc.fty);
-      lanes::store(tile.qy.data() + c0, lc.nz * lc.ftx - lc.nx * lc.ftz);
-      lanes::store(tile.qz.data() + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
-      lanes::store(tile.hx.data() + c0, lc.hx), lanes::store(tile.hy.data() + c0, lc.hy);
-      lanes::store(tile.hz.data() + c0, lc.hz);
-      lanes::store(tile.overlap.data() + c0, lc.overlap);
+      lanes::store(t_fx + c0, lc.fx), lanes::store(t_fy + c0, lc.fy);
+      lanes::store(t_fz + c0, lc.fz);
+      lanes::store(t_qx + c0, lc.ny * lc.ftz - lc.nz * lc.fty);
+      lanes::store(t_qy + c0, lc.nz * lc.ftx - lc.nx * lc.ftz);
+      lanes::store(t_qz + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
+      lanes::store(t_hx + c0, lc.hx), lanes::store(t_hy + c0, lc.hy);
+      lanes::store(t_hz + c0, lc.hz);
+      lanes::store(t_ov + c0, lc.overlap);
     }
   }
 
@@ -702,6 +713,133 @@ class Dem {
     }
   }
 
+  // One block of pass B (see compute_forces); returns its first overlap fault. Everything
+  // the loops touch is a local here: the stores through the scratch and the uint8_t flags
+  // (which may alias anything) would otherwise force reloads of every member pointer.
+  template <bool Commit>
+  OverlapFault force_block(Index blk, Tile& tile) {
+    const Index n = grains_.size();
+    const double dt = Commit ? settings_.time_step : 0.0;
+    const double* const x = grains_.x_data();
+    const double* const v = grains_.v_data();
+    const double* const w = grains_.w_data();
+    const double* const rad = grains_.radius_data();
+    const double* const im = grains_.inv_mass_data();
+    const int* const mat = grains_.material_data();
+    double* const f = grains_.f_data();
+    double* const tq = grains_.t_data();
+    const std::size_t nm = materials_.size();
+    const double frac = settings_.max_overlap_fraction;
+    [[maybe_unused]] const std::int32_t* const offsets = list_.offsets();
+    [[maybe_unused]] const std::int32_t* const partners = list_.partners();
+    [[maybe_unused]] const MinimumImage image = list_.image();
+    [[maybe_unused]] const std::int32_t* const cross = cross_slot_.data();
+    [[maybe_unused]] const std::int32_t* const owner = owner_.data();
+    [[maybe_unused]] std::uint8_t* const active = active_.data();
+    [[maybe_unused]] History* const hist = history_.data();
+    [[maybe_unused]] Reaction* const reac = reactions_.data();
+    OverlapFault fault;
+    const Index bb = blk * block_grains, be = std::min(n, bb + block_grains);
+    // external forces and walls
+    for (Index i = bb; i < be; ++i) {
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      std::apply([&](const auto&... fs) { (fs.add_force(grains_, i, fi), ...); }, forces_);
+      if constexpr (Law::enabled) {
+        const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+        const Vec3 vi(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+        const Vec3 wi(w[3 * i], w[3 * i + 1], w[3 * i + 2]);
+        const double ri = rad[i];
+        for (std::size_t cw = 0; cw < contact_walls_.size(); ++cw) {
+          const Wall& wall = walls_[static_cast<std::size_t>(contact_walls_[cw])];
+          History& h = wall_history_[cw][static_cast<std::size_t>(i)];
+          const double delta = ri - (xi - wall.point).dot(wall.normal);
+          if (delta <= 0.0 || im[i] == 0.0) {
+            if constexpr (Commit) h = zero_history();
+            continue;
+          }
+          if (delta > frac * ri && fault.i < 0) fault = {i, -1 - contact_walls_[cw], delta / ri};
+          const ContactState c{wall.normal, delta, vi - ri * wi.cross(wall.normal), 1.0 / im[i], ri};
+          History trial = h;
+          const ContactForce cf = law_.force(wall_params_[cw * nm + static_cast<std::size_t>(mat[i])], c, trial, dt);
+          if constexpr (Commit) h = trial;
+          fi += cf.force;
+          ti -= ri * wall.normal.cross(cf.tangential);
+        }
+      }
+      for (int d = 0; d < 3; ++d) f[3 * i + d] = fi[d], tq[3 * i + d] = ti[d];
+    }
+    if constexpr (Law::enabled) {
+      for (Index tb = bb; tb < be; tb += tile_grains) {
+        const Index te = std::min(be, tb + tile_grains);
+        tile.reserve(static_cast<std::size_t>(offsets[te] - offsets[tb]));
+        std::int32_t* ci = tile.i.data();
+        std::int32_t* cj = tile.j.data();
+        std::int32_t* ck = tile.k.data();
+        double* cdx = tile.dx.data();
+        double* cdy = tile.dy.data();
+        double* cdz = tile.dz.data();
+        double* cr2 = tile.r2.data();
+        // screen the tile's entries: touching ones are appended without a branch
+        // (one flat loop over the tile's entries: no loop exit per row to mispredict)
+        std::size_t m = 0;
+        for (std::int32_t k = offsets[tb]; k < offsets[te]; ++k) {
+          const std::int32_t i = owner[k], j = partners[k];
+          double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+          image.apply(d);
+          const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+          const double rs = rad[i] + rad[j];
+          const bool touching = r2 < rs * rs;
+          ci[m] = i, cj[m] = j, ck[m] = k;
+          cdx[m] = d[0], cdy[m] = d[1], cdz[m] = d[2], cr2[m] = r2;
+          const bool ended = (active[k] != 0) & !touching;
+          if (ended) {  // contact ended (rare; no branch on touching)
+            active[k] = 0;
+            if constexpr (Commit) hist[k] = zero_history();
+            if (cross[k] >= 0) reac[cross[k]] = {Vec3::Zero(), Vec3::Zero()};
+          }
+          m += touching;
+        }
+        if (m == 0) continue;
+        if constexpr (LaneContactLaw<Law>) {
+          if (nm == 1)
+            lane_contacts<lanes::Lanes>(tile, m, pair_params_[0], dt);
+          else
+            lane_contacts<double>(tile, m, pair_params_[0], dt);
+        } else {
+          generic_contacts(tile, m, dt);
+        }
+        // histories, sums in entry order: on i, and on j in this block or its cross slot
+        const double *const t_fx = tile.fx.data(), *const t_fy = tile.fy.data(), *const t_fz = tile.fz.data();
+        const double *const t_qx = tile.qx.data(), *const t_qy = tile.qy.data(), *const t_qz = tile.qz.data();
+        const double *const t_hx = tile.hx.data(), *const t_hy = tile.hy.data(), *const t_hz = tile.hz.data();
+        const double* const t_ov = tile.overlap.data();
+        for (std::size_t c = 0; c < m; ++c) {
+          const std::int32_t i = ci[c], j = cj[c], k = ck[c];
+          const double ri = rad[i], rj = rad[j];
+          const double ov = t_ov[c];
+          if (ov > frac * std::min(ri, rj) && fault.i < 0) fault = {i, j, ov / std::min(ri, rj)};
+          if constexpr (Commit) {
+            if constexpr (LaneContactLaw<Law>)
+              hist[k] = Vec3(t_hx[c], t_hy[c], t_hz[c]);
+            else
+              hist[k] = tile.hist[c];
+          }
+          active[k] = 1;
+          const double F[3] = {t_fx[c], t_fy[c], t_fz[c]};
+          const double q[3] = {t_qx[c], t_qy[c], t_qz[c]};
+          for (int d = 0; d < 3; ++d) f[3 * i + d] += F[d], tq[3 * i + d] -= ri * q[d];
+          if (j < be) {
+            for (int d = 0; d < 3; ++d) f[3 * j + d] -= F[d], tq[3 * j + d] -= rj * q[d];
+          } else {
+            Reaction& re = reac[cross[k]];
+            for (int d = 0; d < 3; ++d) re.force[d] = -F[d], re.torque[d] = -rj * q[d];
+          }
+        }
+      }
+    }
+    return fault;
+  }
+
   // Pass B. Commit = false evaluates forces without advancing histories (set-up).
   //
   // Grains are processed in fixed blocks of block_grains (independent of the thread
@@ -714,125 +852,13 @@ class Dem {
   template <bool Commit>
   void compute_forces() {
     const Index n = grains_.size();
-    const double dt = Commit ? settings_.time_step : 0.0;
-    const double* x = grains_.x_data();
-    const double* v = grains_.v_data();
-    const double* w = grains_.w_data();
-    const double* rad = grains_.radius_data();
-    const double* im = grains_.inv_mass_data();
-    const int* mat = grains_.material_data();
-    double* f = grains_.f_data();
-    double* tq = grains_.t_data();
-    const std::size_t nm = materials_.size();
     const double frac = settings_.max_overlap_fraction;
     const Index blocks = (n + block_grains - 1) / block_grains;
     std::vector<OverlapFault> faults(static_cast<std::size_t>(blocks));
-    [[maybe_unused]] const std::int32_t* offsets = list_.offsets();
-    [[maybe_unused]] const std::int32_t* partners = list_.partners();
-    [[maybe_unused]] const MinimumImage image = list_.image();
-    [[maybe_unused]] const std::int32_t* cross = cross_slot_.data();
     const int nt = max_threads();
     if (tiles_.size() < static_cast<std::size_t>(nt)) tiles_.resize(static_cast<std::size_t>(nt));
     auto block = [&](Index blk, int t) {
-      OverlapFault fault;
-      Tile& tile = tiles_[static_cast<std::size_t>(t)];
-      const Index bb = blk * block_grains, be = std::min(n, bb + block_grains);
-      // external forces and walls
-      for (Index i = bb; i < be; ++i) {
-        Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-        std::apply([&](const auto&... fs) { (fs.add_force(grains_, i, fi), ...); }, forces_);
-        if constexpr (Law::enabled) {
-          const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-          const Vec3 vi(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
-          const Vec3 wi(w[3 * i], w[3 * i + 1], w[3 * i + 2]);
-          const double ri = rad[i];
-          for (std::size_t cw = 0; cw < contact_walls_.size(); ++cw) {
-            const Wall& wall = walls_[static_cast<std::size_t>(contact_walls_[cw])];
-            History& h = wall_history_[cw][static_cast<std::size_t>(i)];
-            const double delta = ri - (xi - wall.point).dot(wall.normal);
-            if (delta <= 0.0 || im[i] == 0.0) {
-              if constexpr (Commit) h = zero_history();
-              continue;
-            }
-            if (delta > frac * ri && fault.i < 0) fault = {i, -1 - contact_walls_[cw], delta / ri};
-            const ContactState c{wall.normal, delta, vi - ri * wi.cross(wall.normal), 1.0 / im[i], ri};
-            History trial = h;
-            const ContactForce cf = law_.force(wall_params_[cw * nm + static_cast<std::size_t>(mat[i])], c, trial, dt);
-            if constexpr (Commit) h = trial;
-            fi += cf.force;
-            ti -= ri * wall.normal.cross(cf.tangential);
-          }
-        }
-        for (int d = 0; d < 3; ++d) f[3 * i + d] = fi[d], tq[3 * i + d] = ti[d];
-      }
-      if constexpr (Law::enabled) {
-        for (Index tb = bb; tb < be; tb += tile_grains) {
-          const Index te = std::min(be, tb + tile_grains);
-          tile.reserve(static_cast<std::size_t>(offsets[te] - offsets[tb]));
-          std::int32_t* ci = tile.i.data();
-          std::int32_t* cj = tile.j.data();
-          std::int32_t* ck = tile.k.data();
-          double* cdx = tile.dx.data();
-          double* cdy = tile.dy.data();
-          double* cdz = tile.dz.data();
-          double* cr2 = tile.r2.data();
-          // screen the tile's entries: touching ones are appended without a branch
-          std::size_t m = 0;
-          for (Index i = tb; i < te; ++i) {
-            const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2], ri = rad[i];
-            for (std::int32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-              const std::int32_t j = partners[k];
-              double d[3] = {xi0 - x[3 * j], xi1 - x[3 * j + 1], xi2 - x[3 * j + 2]};
-              image.apply(d);
-              const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-              const double rs = ri + rad[j];
-              const bool touching = r2 < rs * rs;
-              ci[m] = static_cast<std::int32_t>(i), cj[m] = j, ck[m] = k;
-              cdx[m] = d[0], cdy[m] = d[1], cdz[m] = d[2], cr2[m] = r2;
-              const bool ended = (active_[static_cast<std::size_t>(k)] != 0) & !touching;
-              if (ended) {  // contact ended (rare; no branch on touching)
-                active_[static_cast<std::size_t>(k)] = 0;
-                if constexpr (Commit) history_[static_cast<std::size_t>(k)] = zero_history();
-                if (cross[k] >= 0) reactions_[static_cast<std::size_t>(cross[k])] = {Vec3::Zero(), Vec3::Zero()};
-              }
-              m += touching;
-            }
-          }
-          if (m == 0) continue;
-          if constexpr (LaneContactLaw<Law>) {
-            if (nm == 1)
-              lane_contacts<lanes::Lanes>(tile, m, pair_params_[0], dt);
-            else
-              lane_contacts<double>(tile, m, pair_params_[0], dt);
-          } else {
-            generic_contacts(tile, m, dt);
-          }
-          // histories, sums in entry order: on i, and on j in this block or its cross slot
-          for (std::size_t c = 0; c < m; ++c) {
-            const std::int32_t i = ci[c], j = cj[c], k = ck[c];
-            const double ri = rad[i], rj = rad[j];
-            const double ov = tile.overlap[c];
-            if (ov > frac * std::min(ri, rj) && fault.i < 0) fault = {i, j, ov / std::min(ri, rj)};
-            if constexpr (Commit) {
-              if constexpr (LaneContactLaw<Law>)
-                history_[static_cast<std::size_t>(k)] = Vec3(tile.hx[c], tile.hy[c], tile.hz[c]);
-              else
-                history_[static_cast<std::size_t>(k)] = tile.hist[c];
-            }
-            active_[static_cast<std::size_t>(k)] = 1;
-            const double F[3] = {tile.fx[c], tile.fy[c], tile.fz[c]};
-            const double q[3] = {tile.qx[c], tile.qy[c], tile.qz[c]};
-            for (int d = 0; d < 3; ++d) f[3 * i + d] += F[d], tq[3 * i + d] -= ri * q[d];
-            if (j < be) {
-              for (int d = 0; d < 3; ++d) f[3 * j + d] -= F[d], tq[3 * j + d] -= rj * q[d];
-            } else {
-              Reaction& re = reactions_[static_cast<std::size_t>(cross[k])];
-              for (int d = 0; d < 3; ++d) re.force[d] = -F[d], re.torque[d] = -rj * q[d];
-            }
-          }
-        }
-      }
-      faults[static_cast<std::size_t>(blk)] = fault;
+      faults[static_cast<std::size_t>(blk)] = force_block<Commit>(blk, tiles_[static_cast<std::size_t>(t)]);
     };
 #ifdef _OPENMP
     if (n >= detail::parallel_min_grains && nt > 1) {
@@ -924,6 +950,7 @@ class Dem {
   std::vector<std::uint8_t> active_;
   std::vector<Reaction> reactions_;  // per cross-block entry, by partner
   std::vector<std::int32_t> cross_slot_, cross_offsets_;
+  std::vector<std::int32_t> owner_;  // row (grain i) of each list entry
   std::vector<Tile> tiles_;
   std::vector<Index> listed_index_;
   bool list_dirty_ = true, forces_valid_ = false;

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #include <immintrin.h>
@@ -68,12 +69,12 @@ inline constexpr std::size_t width_of = sizeof(T) / sizeof(double);
 template <class T>
 inline T load(const double* p) noexcept {
   T r;
-  __builtin_memcpy(&r, p, sizeof(T));
+  std::memcpy(&r, p, sizeof(T));
   return r;
 }
 template <class T>
 inline void store(double* p, const T& a) noexcept {
-  __builtin_memcpy(p, &a, sizeof(T));
+  std::memcpy(p, &a, sizeof(T));
 }
 inline void set_lane(double& a, std::size_t, double value) noexcept { a = value; }
 inline double get_lane(double a, std::size_t) noexcept { return a; }
