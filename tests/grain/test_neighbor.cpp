@@ -100,7 +100,7 @@ TEST_CASE("Contact histories survive list rebuilds and cell sorts") {
     fill_box(sim);
     return sim;
   };
-  // Both runs sort the grains at their first build (so they start from the same Morton
+  // Both runs sort the grains at their first build (so they start from the same cell
   // order, not from the fill order): steady then never again, busy at every rebuild.
   auto steady = make(2e-3, 1 << 30);  // wide skin, sorted once
   auto busy = make(2e-6, 1);          // rebuilt every step or two and re-sorted each time

@@ -13,8 +13,10 @@
 //   C  gather of the cross-block reactions in fixed order, then integrator.after_force
 //      and the grain heating
 // so every sum is taken in an order fixed by the grain order alone: results are bitwise
-// identical for any thread count. Grains are sorted along a Morton curve of the cells at
-// list builds (every sort_every-th), which keeps ~80% of the pairs inside a block.
+// identical for any thread count. Grains are sorted by cell (row order) at list builds
+// (every sort_every-th): partners then lie a row or a layer of cells ahead, in streams a
+// hardware prefetcher follows (a Morton order kept 80% of the pairs inside a block but
+// scattered the rest, and was 30% slower at 256k grains).
 // Contact history lives per list entry and per (wall, grain) and is carried across list
 // rebuilds, sorts, insertion and removal.
 #pragma once
@@ -48,7 +50,7 @@ struct DemSettings {
   Domain domain;                       ///< cell-grid box, periodic axes
   double skin = 0.0;                   ///< Verlet skin [m]; 0: 0.2 R_max at the first build
   double max_overlap_fraction = 0.25;  ///< overlap / min(R_i, R_j) beyond which a run fails
-  int sort_every = 20;                 ///< Morton-sort grains by cell every n-th list rebuild (0: never)
+  int sort_every = 20;                 ///< sort grains by cell every n-th list rebuild (0: never)
 };
 
 template <ContactLaw Law = LinearSpringDashpot, Integrator Integ = VelocityVerlet, ExternalForce... Forces>
@@ -496,7 +498,7 @@ class Dem {
         for (Index i = 0; i < n; ++i) r_max = std::max(r_max, grains_.radius(i));
         CellGrid grid;
         grid.build(grains_, dom, 2.0 * r_max + s);
-        reorder(grid.morton_order());
+        reorder(std::vector<Index>(grid.members().begin(), grid.members().end()));
       }
       VerletList fresh;
       fresh.build(grains_, dom, s);
@@ -604,8 +606,9 @@ class Dem {
     }
   };
   static constexpr Index tile_grains = 64;
-  // Fixed blocks of the force pass (see compute_forces); with grains in Morton order ~80%
-  // of the pairs of a block stay inside it.
+  // Fixed blocks of the force pass (see compute_forces). In the cell-sorted 32k chute 47%
+  // of the list entries stay inside their block (85% with 4096; larger blocks would leave
+  // the 3600-grain thread test with a single block).
   static constexpr Index block_grains = 1024;
 
   // Pass B's contact kernel over the tile's m touching entries, width_of<T> at a time

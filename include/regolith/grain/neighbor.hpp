@@ -135,37 +135,6 @@ class CellGrid {
     }
     return static_cast<std::int32_t>((c[2] * n_[1] + c[1]) * n_[0] + c[0]);
   }
-  /// Grains ordered cell by cell along the Morton (Z-order) curve of the cell coordinates,
-  /// members of a cell in index order: neighbours in all three directions end up close in
-  /// memory (row order keeps only the fastest axis close), which is what the grain sort uses.
-  [[nodiscard]] std::vector<Index> morton_order() const {
-    auto spread = [](std::uint64_t v) {  // bits of v at every third position
-      v &= 0x1fffff;
-      v = (v | v << 32) & 0x1f00000000ffffULL;
-      v = (v | v << 16) & 0x1f0000ff0000ffULL;
-      v = (v | v << 8) & 0x100f00f00f00f00fULL;
-      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-      v = (v | v << 2) & 0x1249249249249249ULL;
-      return v;
-    };
-    const std::size_t nc = start_.size() - 1;
-    std::vector<std::pair<std::uint64_t, std::int32_t>> keyed;
-    keyed.reserve(nc);
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (start_[c] == start_[c + 1]) continue;
-      const auto ci = static_cast<std::int32_t>(c);
-      const std::uint64_t cx = static_cast<std::uint64_t>(ci % n_[0]),
-                          cy = static_cast<std::uint64_t>((ci / n_[0]) % n_[1]),
-                          cz = static_cast<std::uint64_t>(ci / (n_[0] * n_[1]));
-      keyed.emplace_back(spread(cx) | spread(cy) << 1 | spread(cz) << 2, ci);
-    }
-    std::sort(keyed.begin(), keyed.end());
-    std::vector<Index> order;
-    order.reserve(members_.size());
-    for (const auto& [key, c] : keyed)
-      for (std::int32_t m = begin(c); m < end(c); ++m) order.push_back(members_[static_cast<std::size_t>(m)]);
-    return order;
-  }
   /// Cell of grain i at the last build.
   [[nodiscard]] std::int32_t cell(Index i) const { return cell_[static_cast<std::size_t>(i)]; }
   /// Grains in cell order (a cell's members contiguous).
