@@ -70,6 +70,26 @@ void check_lanes_equal_scalar(const Law& law, double overlap_scale, double veloc
   CHECK(sliding < 60);
 }
 
+// The linear spring-dashpot without its lane form: Dem falls back to law.force() per contact.
+struct PlainLsd {
+  LinearSpringDashpot law;
+  using Params = LinearSpringDashpot::Params;
+  using History = Vec3;
+  static constexpr bool enabled = true;
+  [[nodiscard]] Params params(const PairProperties& pp) const { return law.params(pp); }
+  [[nodiscard]] ContactForce force(const Params& p, const ContactState& c, History& h, double dt) const noexcept {
+    return law.force(p, c, h, dt);
+  }
+  [[nodiscard]] double energy(const Params& p, const ContactState& c, const History& h) const noexcept {
+    return law.energy(p, c, h);
+  }
+  [[nodiscard]] double critical_step(const Params& p, double m, double r) const noexcept {
+    return law.critical_step(p, m, r);
+  }
+};
+static_assert(ContactLaw<PlainLsd> && !LaneContactLaw<PlainLsd>);
+
+template <class Law = LinearSpringDashpot>
 Grains pile(bool two_materials) {
   Material mat = Material::lunar_regolith();
   mat.friction = 0.4;
@@ -79,7 +99,7 @@ Grains pile(bool two_materials) {
   s.skin = 0.1e-3;
   std::vector<Material> mats{mat};
   if (two_materials) mats.push_back(mat);  // identical properties, another index
-  Dem<LinearSpringDashpot, VelocityVerlet, Gravity> sim(mats, s, {}, {}, Gravity{Vec3(0.5, 0, -9.0)});
+  Dem<Law, VelocityVerlet, Gravity> sim(mats, s, {}, {}, Gravity{Vec3(0.5, 0, -9.0)});
   sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
   std::uint32_t k = 0;
   for (int iz = 0; iz < 6; ++iz)
@@ -115,6 +135,15 @@ TEST_CASE("Two identical materials give the same packing as one (per-contact pat
   const Grains two = pile(true);
   REQUIRE(one.size() == two.size());
   const double worst = (one.positions() - two.positions()).abs().maxCoeff();
+  MESSAGE("largest position difference " << worst << " m");
+  CHECK(worst == 0.0);  // the same IEEE operations in the same order
+}
+
+TEST_CASE("A law without lanes goes through force() per contact and gives the same packing") {
+  const Grains lanes_path = pile(false);
+  const Grains generic_path = pile<PlainLsd>(false);
+  REQUIRE(lanes_path.size() == generic_path.size());
+  const double worst = (lanes_path.positions() - generic_path.positions()).abs().maxCoeff();
   MESSAGE("largest position difference " << worst << " m");
   CHECK(worst == 0.0);  // the same IEEE operations in the same order
 }
