@@ -15,6 +15,8 @@ option(REGOLITH_BUILD_TESTS "Build the doctest suite" ${REGOLITH_TOP_LEVEL})
 option(REGOLITH_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${REGOLITH_TOP_LEVEL})
 option(REGOLITH_BUILD_EXAMPLES "Build the examples" ${REGOLITH_TOP_LEVEL})
 option(REGOLITH_SANITIZE "Build project code with ASan + UBSan" OFF)
+option(REGOLITH_NATIVE "Compile tests, benchmarks and examples for the build machine's instruction set (-march=native)"
+       ${REGOLITH_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED)
@@ -50,6 +52,19 @@ endif()
 # Developer-only flags: never exported, linked only by tests, benchmarks and examples.
 add_library(regolith_dev INTERFACE)
 target_compile_options(regolith_dev INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# -march=native gives the grain contact kernel 4 lanes (AVX) instead of 2 (SSE2) and the
+# compiler the machine's vector width; -ffp-contract=off keeps a * b + c two roundings, so
+# that the lane kernel and the scalar law stay bitwise equal (test_lanes) with FMA present.
+# AVX-512 stays off: GCC 12 warns falsely inside its own AVX-512 intrinsics as Eigen uses
+# them (GCC bug 105593), and an 8-lane contact kernel measured no faster than 4 lanes.
+# Header-only: code that includes regolith chooses its own flags; see docs/performance.md.
+if(REGOLITH_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native -mno-avx512f" REGOLITH_HAVE_MARCH_NATIVE)
+  if(REGOLITH_HAVE_MARCH_NATIVE)
+    target_compile_options(regolith_dev INTERFACE -march=native -mno-avx512f -ffp-contract=off)
+  endif()
+endif()
 if(REGOLITH_SANITIZE)
   target_compile_options(regolith_dev INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(regolith_dev INTERFACE -fsanitize=address,undefined)

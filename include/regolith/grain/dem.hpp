@@ -169,7 +169,7 @@ class Dem {
     const bool have_walls = !walls_.empty();
     const double* xb = list_.build_positions();
     const bool check_disp = !list_dirty_ && list_.grains() == n;
-    detail::parallel_chunks(n, [&](Index b, Index e, int t) {
+    block_chunks(n, [&](Index b, Index e, int t) {
       double w = 0.0;
       Index nan_at = -1;
       for (Index i = b; i < e; ++i) {
@@ -865,8 +865,11 @@ class Dem {
     };
 #ifdef _OPENMP
     if (n >= detail::parallel_min_grains && nt > 1) {
-#pragma omp parallel for schedule(dynamic, 1)
-      for (Index blk = 0; blk < blocks; ++blk) block(blk, omp_get_thread_num());
+#pragma omp parallel
+      {
+        const Index t = omp_get_thread_num(), tn = omp_get_num_threads();
+        for (Index blk = blocks * t / tn; blk < blocks * (t + 1) / tn; ++blk) block(blk, static_cast<int>(t));
+      }
     } else
 #endif
     {
@@ -890,6 +893,28 @@ class Dem {
     }
   }
 
+  // The per-grain passes A and C, split at block boundaries so that thread t takes the
+  // same grains as in pass B (blocks * t / nt onwards). On the 2-core development machine
+  // a grain handled by one core in pass B and by the other in pass C costs a cache-line
+  // transfer per field: with pass B's dynamic schedule the 32k chute ran slower on 2
+  // threads than on 1 (2.4 vs 1.7 ms per step), with matched ranges 1.6x faster.
+  template <class Body>
+  static void block_chunks(Index n, Body&& body) {
+#ifdef _OPENMP
+    if (n >= detail::parallel_min_grains && omp_get_max_threads() > 1) {
+      const Index blocks = (n + block_grains - 1) / block_grains;
+#pragma omp parallel
+      {
+        const Index t = omp_get_thread_num(), tn = omp_get_num_threads();
+        body(std::min(n, block_grains * (blocks * t / tn)), std::min(n, block_grains * (blocks * (t + 1) / tn)),
+             static_cast<int>(t));
+      }
+      return;
+    }
+#endif
+    body(Index{0}, n, 0);
+  }
+
   // Pass C: reactions gathered per grain in entry order, then the second half step.
   template <bool Integrate>
   void gather() {
@@ -901,7 +926,7 @@ class Dem {
     const double dt = settings_.time_step;
     constexpr bool heats = (HeatSource<Forces> || ...);
     [[maybe_unused]] double* temp = grains_.temperature_data();
-    detail::parallel_chunks(n, [&](Index b, Index e, int) {
+    block_chunks(n, [&](Index b, Index e, int) {
       for (Index j = b; j < e; ++j) {
         if constexpr (Law::enabled) {
           Vec3 fj(f[3 * j], f[3 * j + 1], f[3 * j + 2]), tj(tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]);
