@@ -284,7 +284,7 @@ class Dsmc {
     const std::tuple<Bounds...> bounds = bounds_;
     long long bad = -1;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n > parallel_threshold)
 #endif
     for (long long i = 0; i < n; ++i) {
       double* xi = x + 3 * i;
@@ -303,30 +303,42 @@ class Dsmc {
   /// NTC collisions in every cell (phase 3 of a step); needs a sorted store.
   void collide() {
     if constexpr (!collides_v<Model>) return;
-    const auto nc = static_cast<long long>(ncells_);
     std::uint64_t total = 0, equilibrium = 0;
     const bool limited = settings_.equilibrium_limit > 0.0;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : total, equilibrium) if (store_.size() > parallel_threshold)
-#endif
-    for (long long cl = 0; cl < nc; ++cl) {
-      const auto c = static_cast<std::uint32_t>(cl);
-      Rng rng(settings_.seed, step_, c);
-      if (limited && index_.count(c) >= 3) {
-        NtcCell& cell = ntc_[c];
-        if (candidate_pairs_per_molecule(std::max<double>(cell.mean_count, index_.count(c)), settings_.weight,
-                                         cell.sigma_g_max, settings_.time_step,
-                                         effective_volume(c)) > settings_.equilibrium_limit) {
-          cell.mean_count += ntc_mean_count_relaxation * (index_.count(c) - cell.mean_count);
-          relax_to_equilibrium(store_, index_.begin(c), index_.end(c), masses_, rotational_dof_, rng);
-          collisions_[c] = 0;
-          ++equilibrium;
-          continue;
+    auto collide_cells = [&](std::uint32_t c0, std::uint32_t c1, std::uint64_t& total_out, std::uint64_t& eq_out) {
+      for (std::uint32_t c = c0; c < c1; ++c) {
+        Rng rng(settings_.seed, step_, c);
+        if (limited && index_.count(c) >= 3) {
+          NtcCell& cell = ntc_[c];
+          if (candidate_pairs_per_molecule(std::max<double>(cell.mean_count, index_.count(c)), settings_.weight,
+                                           cell.sigma_g_max, settings_.time_step,
+                                           effective_volume(c)) > settings_.equilibrium_limit) {
+            cell.mean_count += ntc_mean_count_relaxation * (index_.count(c) - cell.mean_count);
+            relax_to_equilibrium(store_, index_.begin(c), index_.end(c), masses_, rotational_dof_, rng);
+            collisions_[c] = 0;
+            ++eq_out;
+            continue;
+          }
         }
+        collisions_[c] = collide_cell(model_, exchange_, store_, index_.begin(c), index_.end(c), effective_volume(c),
+                                      settings_.time_step, ntc_[c], rng);
+        total_out += collisions_[c];
       }
-      collisions_[c] = collide_cell(model_, exchange_, store_, index_.begin(c), index_.end(c), effective_volume(c),
-                                    settings_.time_step, ntc_[c], rng);
-      total += collisions_[c];
+    };
+    // Each thread takes the cells of its slice of the store (population_share), the slice
+    // it moved: a random stream per cell makes the result independent of the split.
+#ifdef _OPENMP
+    if (static_cast<long long>(store_.size()) > parallel_threshold && max_threads() > 1) {
+#pragma omp parallel reduction(+ : total, equilibrium)
+      {
+        const auto [c0, c1] =
+            population_share(index_.start.data(), ncells_, omp_get_thread_num(), omp_get_num_threads());
+        collide_cells(c0, c1, total, equilibrium);
+      }
+    } else
+#endif
+    {
+      collide_cells(0, ncells_, total, equilibrium);
     }
     last_collisions_ = total;
     total_collisions_ += total;
@@ -551,7 +563,7 @@ class Dsmc {
     for (auto& e : events_) e.clear();
     long long bad = -1;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 4096) reduction(max : bad) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) reduction(max : bad) if (n > parallel_threshold)
 #endif
     for (long long i = 0; i < n; ++i) {
       double* xi = x + 3 * i;

@@ -36,6 +36,24 @@ inline constexpr std::uint32_t removed_cell = std::numeric_limits<std::uint32_t>
 /// work (and far more on a loaded machine, where a descheduled thread stalls the barrier).
 inline constexpr long long parallel_threshold = 16384;
 
+/// Thread t's share [first, last) of a range of groups (cells, sort blocks) whose molecules
+/// are contiguous, group g holding [start[g], start[g + 1]): the groups whose molecules
+/// begin in [total t / nt, total (t + 1) / nt), so that thread t works on the same slice of
+/// the store as in the static split of the move. Keeping a molecule on one core from move
+/// to sort to collision matters more than load balance on the 2-core reference machine: a
+/// line written by one core and read by the other costs a transfer (docs/performance-gas.md).
+inline std::pair<std::uint32_t, std::uint32_t> population_share(const std::uint32_t* start, std::uint32_t groups, int t,
+                                                                int nt) noexcept {
+  const std::uint64_t total = start[groups] - start[0];
+  auto cut = [&](int k) -> std::uint32_t {
+    if (k >= nt) return groups;
+    const auto at =
+        static_cast<std::uint32_t>(start[0] + total * static_cast<std::uint64_t>(k) / static_cast<std::uint64_t>(nt));
+    return static_cast<std::uint32_t>(std::lower_bound(start, start + groups, at) - start);
+  };
+  return {t == 0 ? 0u : cut(t), cut(t + 1)};
+}
+
 /// Most vibrational modes a molecule may carry (CH4 has 6 with degeneracy counted).
 inline constexpr int max_vibrational_modes = 8;
 
@@ -205,6 +223,8 @@ struct CellIndex {
   std::vector<std::uint32_t> start;  ///< ncells + 1 offsets
   std::vector<SortScratch> scratch;  ///< one per thread
   std::vector<Molecule> moving;      ///< molecules that change block in a sort
+  /// per chunk of positions: (position, home block) of the molecules that change block
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> misplaced;
   [[nodiscard]] std::uint32_t begin(std::uint32_t c) const noexcept { return start[c]; }
   [[nodiscard]] std::uint32_t end(std::uint32_t c) const noexcept { return start[c + 1]; }
   [[nodiscard]] std::uint32_t count(std::uint32_t c) const noexcept { return start[c + 1] - start[c]; }
@@ -221,12 +241,13 @@ namespace detail {
 // pairing depends only on positions, so the result is the same for any thread count.
 template <class BucketOf>
 void exchange_misplaced(ParticleStore& s, const std::uint32_t* bucket_start, std::uint32_t n_buckets,
-                        BucketOf bucket_of, std::vector<Molecule>& moving) {
+                        BucketOf bucket_of, std::vector<Molecule>& moving,
+                        std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>>& found) {
   const std::uint32_t* key = s.cells();
   const auto n = static_cast<std::uint32_t>(s.size());
   const int chunks = n > parallel_threshold ? std::max(1, max_threads()) : 1;
   // Misplaced positions of each chunk of positions, ascending: (position, home bucket).
-  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> found(static_cast<std::size_t>(chunks));
+  found.resize(static_cast<std::size_t>(chunks));  // kept between sorts: no regrowth each step
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static, 1) num_threads(chunks) if (chunks > 1)
 #endif
@@ -234,38 +255,74 @@ void exchange_misplaced(ParticleStore& s, const std::uint32_t* bucket_start, std
     const auto lo = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * t / chunks);
     const auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) * (t + 1) / chunks);
     auto& out = found[static_cast<std::size_t>(t)];
+    out.clear();
     // The bucket whose range holds lo (ranges are ascending; empty ones are skipped).
     auto home =
         static_cast<std::uint32_t>(std::upper_bound(bucket_start, bucket_start + n_buckets + 1, lo) - bucket_start) - 1;
-    for (std::uint32_t i = lo; i < hi; ++i) {
+    // Branch-free test: every position is written to a small buffer and the count
+    // advanced by the comparison (8% are misplaced: a branch would mispredict), bucket by
+    // bucket, the buffer flushed when full.
+    constexpr std::uint32_t buffer_size = 1024;
+    std::array<std::pair<std::uint32_t, std::uint32_t>, buffer_size> buffer;
+    std::uint32_t i = lo;
+    while (i < hi) {
       while (i >= bucket_start[home + 1]) ++home;
-      if (bucket_of(key[i]) != home) out.emplace_back(i, home);
+      const std::uint32_t end = std::min(hi, bucket_start[home + 1]);
+      while (i < end) {
+        const std::uint32_t stop = std::min(end, i + buffer_size);
+        std::uint32_t m = 0;
+        for (; i < stop; ++i) {
+          buffer[m] = {i, home};
+          m += static_cast<std::uint32_t>(bucket_of(key[i]) != home);
+        }
+        out.insert(out.end(), buffer.begin(), buffer.begin() + m);
+      }
     }
   }
   std::size_t total = 0;
   for (const auto& f : found) total += f.size();
   if (total == 0) return;
-  // Incoming molecules and holes of each bucket in ascending position (stable counting sorts).
-  std::vector<std::uint32_t> in_start(n_buckets + 1, 0), hole_start(n_buckets + 1, 0);
-  for (const auto& f : found)
-    for (const auto& [i, h] : f) {
-      ++in_start[bucket_of(key[i])];
-      ++hole_start[h];
-    }
-  std::uint32_t a = 0, b = 0;
-  for (std::uint32_t k = 0; k <= n_buckets; ++k) {
-    const std::uint32_t ca = in_start[k], cb = hole_start[k];
-    in_start[k] = a;
-    hole_start[k] = b;
-    a += ca;
-    b += cb;
-  }
+  // Pairing as a parallel counting sort by bucket: chunk t counts its incoming molecules
+  // and holes per bucket, the offsets run bucket by bucket and, inside a bucket, chunk by
+  // chunk, and each chunk scatters its own entries. Chunks hold ascending positions, so
+  // every bucket's lists come out in ascending position whatever the number of chunks.
+  const std::size_t nb1 = std::size_t{n_buckets} + 1, nch = static_cast<std::size_t>(chunks);
+  std::vector<std::uint32_t> in_at(nb1 * nch, 0), hole_at(nb1 * nch, 0);  // [bucket][chunk]
   std::vector<std::uint32_t> source(total), target(total);
-  for (const auto& f : found)
-    for (const auto& [i, h] : f) {
-      source[in_start[bucket_of(key[i])]++] = i;
-      target[hole_start[h]++] = i;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(chunks) if (chunks > 1 && total > 4096)
+#endif
+  {
+#ifdef _OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+    for (int t = 0; t < chunks; ++t)
+      for (const auto& [i, h] : found[static_cast<std::size_t>(t)]) {
+        ++in_at[bucket_of(key[i]) * nch + static_cast<std::size_t>(t)];
+        ++hole_at[h * nch + static_cast<std::size_t>(t)];
+      }
+#ifdef _OPENMP
+#pragma omp single
+#endif
+    {
+      std::uint32_t a = 0, b = 0;
+      for (std::size_t k = 0; k < nb1 * nch; ++k) {
+        const std::uint32_t ca = in_at[k], cb = hole_at[k];
+        in_at[k] = a;
+        hole_at[k] = b;
+        a += ca;
+        b += cb;
+      }
     }
+#ifdef _OPENMP
+#pragma omp for schedule(static, 1)
+#endif
+    for (int t = 0; t < chunks; ++t)
+      for (const auto& [i, h] : found[static_cast<std::size_t>(t)]) {
+        source[in_at[bucket_of(key[i]) * nch + static_cast<std::size_t>(t)]++] = i;
+        target[hole_at[h * nch + static_cast<std::size_t>(t)]++] = i;
+      }
+  }
   moving.resize(total);
   const auto m = static_cast<long long>(total);
 #ifdef _OPENMP
@@ -365,30 +422,44 @@ inline void sort_by_cell(ParticleStore& s, std::uint32_t ncells, CellIndex& inde
 #pragma omp parallel if (n > parallel_threshold)
 #endif
   {
-    std::vector<std::uint32_t> local(n_blocks + 1, 0);
+    // Four interleaved counters per block: consecutive molecules mostly share a block, and
+    // one counter would chain every increment through a store and a reload.
+    const std::size_t nb1 = std::size_t{n_blocks} + 1;
+    std::vector<std::uint32_t> local(4 * nb1, 0);
     const auto nn = static_cast<long long>(n);
 #ifdef _OPENMP
 #pragma omp for schedule(static) nowait
 #endif
-    for (long long i = 0; i < nn; ++i) ++local[block_of(key[i])];
+    for (long long i = 0; i < nn; ++i) ++local[static_cast<std::size_t>(i & 3) * nb1 + block_of(key[i])];
 #ifdef _OPENMP
 #pragma omp critical(regolith_gas_sort_histogram)
 #endif
-    for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += local[b];
+    for (std::uint32_t b = 0; b <= n_blocks; ++b)
+      block_start[b + 1] += local[b] + local[nb1 + b] + local[2 * nb1 + b] + local[3 * nb1 + b];
   }
   for (std::uint32_t b = 0; b <= n_blocks; ++b) block_start[b + 1] += block_start[b];
-  detail::exchange_misplaced(s, block_start.data(), n_blocks + 1, block_of, index.moving);
+  detail::exchange_misplaced(s, block_start.data(), n_blocks + 1, block_of, index.moving, index.misplaced);
 
   index.scratch.resize(static_cast<std::size_t>(max_threads()));
   const auto nb = static_cast<long long>(n_blocks);
+  auto sort_blocks = [&](std::uint32_t b0, std::uint32_t b1, SortScratch& w) {
+    for (std::uint32_t b = b0; b < b1; ++b) {
+      const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);
+      detail::sort_block(s, block_start[b], block_start[b + 1] - block_start[b], c0, c1 - c0, start.data() + c0, w);
+    }
+  };
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 4) if (n > parallel_threshold)
+  if (n > parallel_threshold && max_threads() > 1) {
+#pragma omp parallel
+    {
+      const auto [b0, b1] = population_share(block_start.data(), static_cast<std::uint32_t>(nb), omp_get_thread_num(),
+                                             omp_get_num_threads());
+      sort_blocks(b0, b1, index.scratch[static_cast<std::size_t>(omp_get_thread_num())]);
+    }
+  } else
 #endif
-  for (long long bl = 0; bl < nb; ++bl) {
-    const auto b = static_cast<std::uint32_t>(bl);
-    const std::uint32_t c0 = b << shift, c1 = std::min(ncells, (b + 1) << shift);
-    detail::sort_block(s, block_start[b], block_start[b + 1] - block_start[b], c0, c1 - c0, start.data() + c0,
-                       index.scratch[static_cast<std::size_t>(thread_index())]);
+  {
+    sort_blocks(0, static_cast<std::uint32_t>(nb), index.scratch[0]);
   }
   start[ncells] = block_start[n_blocks];
   s.resize(block_start[n_blocks]);  // drop removed molecules
