@@ -5,7 +5,8 @@
 // grain-grain and grain-wall contact, an integrator, and any number of external forces
 // (Gravity, FieldForce for the coupling). A step is three fused per-grain passes:
 //   A  integrator.before_force, elastic walls, outlets, displacement since the list build
-//   B  in fixed blocks of grains (1024, whatever the thread count), tile by tile:
+//   B  in fixed blocks of grains (1024, whatever the thread count; thread t takes a
+//      contiguous run of blocks, the grains it also integrates in A and C), tile by tile:
 //      external forces and wall contacts; the half-list entries of the tile screened
 //      and the touching ones compacted; the contact law over them lanes::width at a time
 //      (lanes.hpp); the sums on i, and on j when j is in the same block, else into j's
