@@ -2,8 +2,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <regolith/gas.hpp>
 #include <string>
+#include <vector>
 
 #include "regolith_test.hpp"
 
@@ -120,4 +122,45 @@ TEST_CASE("Bad input throws invalid_argument with a message naming the parameter
   Species fast = species("N2");
   fast.z_rot = 1.5;  // 2/Z_rot > 1: cannot be one event of a collision
   CHECK(message([&] { LarsenBorgnakke lb{Mixture(fast)}; }).find("relaxation probabilities") != std::string::npos);
+}
+
+TEST_CASE("population_share splits contiguous groups by molecule count, covering every group once") {
+  // Independent check: the shares must tile [0, groups) in order, and each share's
+  // molecule count may miss the even split total/nt by less than one group's population
+  // at each of its two cuts.
+  auto check_split = [](const std::vector<std::uint32_t>& start, int nt) {
+    const auto groups = static_cast<std::uint32_t>(start.size() - 1);
+    const double ideal = static_cast<double>(start.back() - start.front()) / nt;
+    std::uint32_t largest = 0;
+    for (std::uint32_t g = 0; g < groups; ++g) largest = std::max(largest, start[g + 1] - start[g]);
+    std::uint32_t expect_first = 0;
+    for (int t = 0; t < nt; ++t) {
+      const auto [first, last] = population_share(start.data(), groups, t, nt);
+      REQUIRE(first == expect_first);
+      REQUIRE(first <= last);
+      const double count = start[last] - start[first];
+      CHECK(std::abs(count - ideal) <= 2.0 * largest);
+      expect_first = last;
+    }
+    CHECK(expect_first == groups);
+  };
+  std::vector<std::uint32_t> uniform(101);
+  for (std::size_t g = 0; g < uniform.size(); ++g) uniform[g] = static_cast<std::uint32_t>(10 * g);
+  for (int nt : {1, 2, 3, 7}) check_split(uniform, nt);
+  // A dense core and a thin halo, with empty groups (the stage-2 plume's shape).
+  std::vector<std::uint32_t> skewed{0, 0, 5000, 5001, 5001, 5001, 5003, 9000, 9000, 9010};
+  for (int nt : {1, 2, 4}) check_split(skewed, nt);
+  // Worked by hand: 9010 molecules; a thread starts at the first group beginning at or
+  // after its even share (4505 for 2 threads; 2252, 4505, 6757 for 4).
+  using Share = std::pair<std::uint32_t, std::uint32_t>;
+  CHECK(population_share(skewed.data(), 9, 0, 2) == Share{0, 2});
+  CHECK(population_share(skewed.data(), 9, 1, 2) == Share{2, 9});
+  CHECK(population_share(skewed.data(), 9, 0, 4) == Share{0, 2});
+  CHECK(population_share(skewed.data(), 9, 1, 4) == Share{2, 2});
+  CHECK(population_share(skewed.data(), 9, 2, 4) == Share{2, 7});
+  CHECK(population_share(skewed.data(), 9, 3, 4) == Share{7, 9});
+  // Two threads, uniform groups: an exact half.
+  const auto [f0, l0] = population_share(uniform.data(), 100, 0, 2);
+  CHECK(f0 == 0);
+  CHECK(l0 == 50);
 }
