@@ -864,18 +864,10 @@ class Dem {
     auto block = [&](Index blk, int t) {
       faults[static_cast<std::size_t>(blk)] = force_block<Commit>(blk, tiles_[static_cast<std::size_t>(t)]);
     };
-#ifdef _OPENMP
-    if (n >= detail::parallel_min_grains && nt > 1) {
-#pragma omp parallel
-      {
-        const Index t = omp_get_thread_num(), tn = omp_get_num_threads();
-        for (Index blk = blocks * t / tn; blk < blocks * (t + 1) / tn; ++blk) block(blk, static_cast<int>(t));
-      }
-    } else
-#endif
-    {
-      for (Index blk = 0; blk < blocks; ++blk) block(blk, 0);
-    }
+    // the blocks whose grains this thread integrates in passes A and C
+    block_chunks(n, [&](Index b, Index e, int t) {
+      for (Index blk = b / block_grains; blk < (e + block_grains - 1) / block_grains; ++blk) block(blk, t);
+    });
     for (const auto& fault : faults) {
       if (fault.i < 0) continue;
       std::string msg =
