@@ -88,15 +88,20 @@ const Chute& warmed(const ChuteSpec& spec) {
   return *slot;
 }
 
-void run_chute(benchmark::State& state, const ChuteSpec& spec) {
+// One iteration is `steps` steps in one Dem::run call (as LAMMPS' "run 300"), so that pass
+// C of a step and pass A of the next are fused as in any run; step_time is the wall time
+// per step.
+void run_chute(benchmark::State& state, const ChuteSpec& spec, long long steps) {
   ScopedThreads guard(static_cast<int>(state.range(0)));
   Chute sim = warmed(spec);
   const Index n = sim.grains().size();
   for (auto _ : state) {
-    sim.step();
+    sim.run(steps);
     benchmark::DoNotOptimize(sim.grains().f_data());
   }
-  state.SetItemsProcessed(state.iterations() * n);
+  state.SetItemsProcessed(state.iterations() * steps * n);
+  state.counters["step_time"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["grains"] = static_cast<double>(n);
   state.counters["threads"] = static_cast<double>(state.range(0));
   state.counters["list_entries_per_grain"] = static_cast<double>(sim.neighbor_list().size()) / static_cast<double>(n);
@@ -106,13 +111,13 @@ void run_chute(benchmark::State& state, const ChuteSpec& spec) {
       static_cast<double>(sim.step_count()) / static_cast<double>(std::max<long long>(1, sim.rebuild_count()));
 }
 
-void BM_chute_2k(benchmark::State& state) { run_chute(state, small); }
-void BM_chute_32k_Large(benchmark::State& state) { run_chute(state, lammps); }
-void BM_chute_256k_Large(benchmark::State& state) { run_chute(state, replicated); }
+void BM_chute_2k(benchmark::State& state) { run_chute(state, small, 10); }
+void BM_chute_32k_Large(benchmark::State& state) { run_chute(state, lammps, 300); }
+void BM_chute_256k_Large(benchmark::State& state) { run_chute(state, replicated, 300); }
 }  // namespace
 
 BENCHMARK(BM_chute_2k)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
-// A fixed number of steps after the same warm-up, so that both sizes are timed in the same
-// state of the (still developing) flow.
-BENCHMARK(BM_chute_32k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(300);
-BENCHMARK(BM_chute_256k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(300);
+// 300 steps after the same warm-up, so that both sizes are timed in the same state of the
+// (still developing) flow.
+BENCHMARK(BM_chute_32k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_chute_256k_Large)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(1);

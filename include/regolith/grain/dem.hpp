@@ -151,66 +151,31 @@ class Dem {
 
   // ---- running -------------------------------------------------------------------------
 
-  void step() {
+  void step() { run(1); }
+
+  /// Runs `steps` steps. Within a run, pass C of one step and pass A of the next are one
+  /// sweep over the grains (both are per-grain and touch the same columns); the state
+  /// between two calls is the same as after single steps.
+  void run(long long steps) {
+    if (steps <= 0) return;
     sync();
-    const double dt = settings_.time_step;
     if (!forces_valid_) {
       if (list_dirty_) rebuild();
       compute_forces<false>();
-      gather<false>();
+      gather<false, false>();
       forces_valid_ = true;
     }
-    // Pass A
-    const Kinematics kin = kinematics();
-    const Index n = grains_.size();
-    const int nt = max_threads();
-    std::vector<double> worst(static_cast<std::size_t>(nt) * 8, 0.0);
-    std::vector<Index> bad(static_cast<std::size_t>(nt) * 8, -1);
-    std::vector<std::vector<std::pair<Index, int>>> leaving(static_cast<std::size_t>(nt));
-    const bool have_walls = !walls_.empty();
-    const double* xb = list_.build_positions();
-    const bool check_disp = !list_dirty_ && list_.grains() == n;
-    block_chunks(n, [&](Index b, Index e, int t) {
-      double w = 0.0;
-      Index nan_at = -1;
-      for (Index i = b; i < e; ++i) {
-        integrator_.before_force(kin, i, dt);
-        if (have_walls) boundary(i, leaving[static_cast<std::size_t>(t)]);
-        const double* xi = kin.x + 3 * i;
-        if (!std::isfinite(xi[0] + xi[1] + xi[2]) && nan_at < 0) nan_at = i;
-        if (check_disp) {
-          const double s = (xi[0] - xb[3 * i]) * (xi[0] - xb[3 * i]) +
-                           (xi[1] - xb[3 * i + 1]) * (xi[1] - xb[3 * i + 1]) +
-                           (xi[2] - xb[3 * i + 2]) * (xi[2] - xb[3 * i + 2]);
-          w = std::max(w, s);
-        }
-      }
-      worst[static_cast<std::size_t>(t) * 8] = w;
-      bad[static_cast<std::size_t>(t) * 8] = nan_at;
-    });
-    for (int t = 0; t < nt; ++t) {
-      const Index i = bad[static_cast<std::size_t>(t) * 8];
-      if (i >= 0)
-        fail_numerical("non-finite grain position (x + y + z)", step_, i,
-                       kin.x[3 * i] + kin.x[3 * i + 1] + kin.x[3 * i + 2]);
+    HalfStep half = first_half();
+    for (long long s = 0; s < steps; ++s) {
+      finish_first_half(half);
+      compute_forces<true>();
+      if (s + 1 < steps)
+        half = gather<true, true>();
+      else
+        gather<true, false>();
+      ++step_;
+      time_ += settings_.time_step;
     }
-    double moved = 0.0;
-    for (int t = 0; t < nt; ++t) moved = std::max(moved, worst[static_cast<std::size_t>(t) * 8]);
-    bool any_left = false;
-    for (const auto& l : leaving) any_left = any_left || !l.empty();
-    if (any_left) depart(leaving);
-    if constexpr (Law::enabled) {
-      const double half_skin = 0.5 * skin();
-      if (list_dirty_ || moved > half_skin * half_skin) rebuild();
-    }
-    compute_forces<true>();
-    gather<true>();
-    ++step_;
-    time_ += dt;
-  }
-
-  void run(long long steps) {
-    for (long long s = 0; s < steps; ++s) step();
   }
 
   // ---- state and diagnostics -------------------------------------------------------------
@@ -411,6 +376,95 @@ class Dem {
             grains_.t_data(), grains_.inv_mass_data(), grains_.inv_inertia_data()};
   }
 
+  // What pass A found, per thread (padded to a cache line): the largest squared
+  // displacement since the list build, the first non-finite position, outlet departures.
+  struct HalfStep {
+    std::vector<double> worst;
+    std::vector<Index> bad;
+    std::vector<std::vector<std::pair<Index, int>>> leaving;
+    explicit HalfStep(int nt)
+        : worst(static_cast<std::size_t>(nt) * 8, 0.0),
+          bad(static_cast<std::size_t>(nt) * 8, -1),
+          leaving(static_cast<std::size_t>(nt)) {}
+  };
+
+  // Pass A for one grain: first integrator half, elastic walls and outlets, checks.
+  struct FirstHalf {
+    Kinematics kin;
+    const double* xb;  // positions at the list build
+    double dt;
+    bool walls, check_disp;
+  };
+  [[nodiscard]] FirstHalf first_half_setup() noexcept {
+    return {kinematics(), list_.build_positions(), settings_.time_step, !walls_.empty(),
+            !list_dirty_ && list_.grains() == grains_.size()};
+  }
+  // Pass A over grains [b, e), one concern per loop (the integrator half, walls, checks)
+  // so that every loop keeps its pointers in registers.
+  void advance(const FirstHalf& setup, Index b, Index e, double& worst, Index& nan_at,
+               std::vector<std::pair<Index, int>>& leaving) {
+    const FirstHalf a = setup;
+    const Kinematics kin = a.kin;
+    for (Index i = b; i < e; ++i) integrator_.before_force(kin, i, a.dt);
+    if (a.walls)
+      for (Index i = b; i < e; ++i) boundary(i, leaving);
+    const double* const x = kin.x;
+    double sum = 0.0;  // non-finite if any coordinate is
+    for (Index i = b; i < e; ++i) sum += x[3 * i] + x[3 * i + 1] + x[3 * i + 2];
+    if (!std::isfinite(sum) && nan_at < 0)
+      for (Index i = b; i < e && nan_at < 0; ++i)
+        if (!std::isfinite(x[3 * i] + x[3 * i + 1] + x[3 * i + 2])) nan_at = i;
+    if (a.check_disp) {
+      const double* const xb = a.xb;
+      double w = worst;
+      for (Index i = b; i < e; ++i) {
+        const double s = (x[3 * i] - xb[3 * i]) * (x[3 * i] - xb[3 * i]) +
+                         (x[3 * i + 1] - xb[3 * i + 1]) * (x[3 * i + 1] - xb[3 * i + 1]) +
+                         (x[3 * i + 2] - xb[3 * i + 2]) * (x[3 * i + 2] - xb[3 * i + 2]);
+        w = std::max(w, s);
+      }
+      worst = w;
+    }
+  }
+  static constexpr Index sweep_grains = 128;  // grains per sub-sweep of the fused passes
+
+  HalfStep first_half() {
+    HalfStep h(max_threads());
+    const FirstHalf a = first_half_setup();
+    block_chunks(grains_.size(), [&](Index b, Index e, int t) {
+      const auto slot = static_cast<std::size_t>(t) * 8;
+      double w = 0.0;
+      Index nan_at = -1;
+      for (Index i = b; i < e; i += sweep_grains)
+        advance(a, i, std::min(e, i + sweep_grains), w, nan_at, h.leaving[static_cast<std::size_t>(t)]);
+      h.worst[slot] = w, h.bad[slot] = nan_at;
+    });
+    return h;
+  }
+
+  // After pass A: fail on a non-finite position, remove departed grains, rebuild the list
+  // if some grain moved more than half the skin.
+  void finish_first_half(const HalfStep& h) {
+    const Kinematics kin = kinematics();
+    for (std::size_t t = 0; t < h.leaving.size(); ++t) {
+      const Index i = h.bad[t * 8];
+      if (i >= 0)
+        fail_numerical("non-finite grain position (x + y + z)", step_, i,
+                       kin.x[3 * i] + kin.x[3 * i + 1] + kin.x[3 * i + 2]);
+    }
+    double moved = 0.0;
+    bool any_left = false;
+    for (std::size_t t = 0; t < h.leaving.size(); ++t) {
+      moved = std::max(moved, h.worst[t * 8]);
+      any_left = any_left || !h.leaving[t].empty();
+    }
+    if (any_left) depart(h.leaving);
+    if constexpr (Law::enabled) {
+      const double half_skin = 0.5 * skin();
+      if (list_dirty_ || moved > half_skin * half_skin) rebuild();
+    }
+  }
+
   // Elastic walls mirror, outlets mark (pass A).
   void boundary(Index i, std::vector<std::pair<Index, int>>& leaving) {
     double* x = grains_.x_data() + 3 * i;
@@ -531,6 +585,7 @@ class Dem {
       history_.swap(hist);
       active_.swap(active);
       build_cross();
+      build_images(s);
       for (Index i = 0; i < n; ++i) listed_index_[static_cast<std::size_t>(i)] = i;
       list_dirty_ = false;
       ++rebuilds_;
@@ -563,6 +618,46 @@ class Dem {
     reactions_.assign(static_cast<std::size_t>(count), Reaction{Vec3::Zero(), Vec3::Zero()});
   }
 
+  // The periodic image of every list entry, fixed at the build (see ImageMode): positions
+  // are wrapped only at builds, so x_i - x_j plus the entry's shift is the minimum image
+  // until the next build, as long as no listed pair can get near half a box length.
+  void build_images(double skin) {
+    const MinimumImage& image = list_.image();
+    image_code_.clear();
+    if (!image.any) {
+      image_mode_ = ImageMode::none;
+      return;
+    }
+    double r_max = 0.0;
+    for (Index i = 0; i < grains_.size(); ++i) r_max = std::max(r_max, grains_.radius(i));
+    image_mode_ = ImageMode::fixed;
+    for (int d = 0; d < 3; ++d)
+      if (image.periodic[static_cast<std::size_t>(d)] &&
+          image.length[static_cast<std::size_t>(d)] <= 4.0 * (r_max + skin))
+        image_mode_ = ImageMode::dynamic;
+    if (image_mode_ == ImageMode::dynamic) return;
+    // code = sum over axes of (1 + s_d) 3^d, s_d in {-1, 0, 1} the multiple of L_d added
+    for (int c = 0; c < 27; ++c) {
+      const int s[3] = {c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1};
+      for (int d = 0; d < 3; ++d)
+        image_shift_[static_cast<std::size_t>(4 * c + d)] = s[d] * image.length[static_cast<std::size_t>(d)];
+    }
+    const double* x = grains_.x_data();
+    const std::int32_t* partners = list_.partners();
+    image_code_.resize(static_cast<std::size_t>(list_.size()));
+    for (std::size_t k = 0; k < image_code_.size(); ++k) {
+      const std::int32_t i = owner_[k], j = partners[k];
+      int c = 0;
+      for (int d = 2; d >= 0; --d) {
+        const auto ud = static_cast<std::size_t>(d);
+        const double dx = x[3 * i + d] - x[3 * j + d], half = 0.5 * image.length[ud];
+        const int s = !image.periodic[ud] ? 0 : dx > half ? -1 : dx < -half ? 1 : 0;
+        c = 3 * c + (s + 1);
+      }
+      image_code_[k] = static_cast<std::uint8_t>(c);
+    }
+  }
+
   [[nodiscard]] Vec3 contact_velocity_wall(Index i, const Vec3& n) const {
     return grains_.velocity(i) - grains_.radius(i) * grains_.angular_velocity(i).cross(n);
   }
@@ -590,32 +685,48 @@ class Dem {
     double ratio = 0.0;
   };
 
-  // Scratch of one thread for one tile of grains: the touching entries of the tile's rows,
-  // compacted (so the contact loop has no branch on touching), and their results.
-  struct Tile {
-    std::vector<std::int32_t> i, j, k;
-    std::vector<double> dx, dy, dz, r2;
+  // Scratch of one thread for one tile: up to tile_entries consecutive list entries of a
+  // block, the touching ones compacted (so the contact loop has no branch on touching),
+  // and their results. Fixed arrays, so that the hot loops address all of them from one
+  // register.
+  static constexpr std::size_t tile_entries = 256;
+  struct alignas(64) Tile {
+    static constexpr std::size_t cap = tile_entries + lanes::width;  // room to pad the last pack
+    std::int32_t i[cap], j[cap], k[cap];
+    double dx[cap], dy[cap], dz[cap], r2[cap];
     // kernel results, SoA: force, n x F_t, history, overlap
-    std::vector<double> fx, fy, fz, qx, qy, qz, hx, hy, hz, overlap;
-    std::vector<History> hist;  // updated histories (laws without lanes)
-    void reserve(std::size_t m) {
-      m += lanes::width;  // room to pad the last pack
-      if (i.size() >= m) return;
-      i.resize(m), j.resize(m), k.resize(m), dx.resize(m), dy.resize(m), dz.resize(m), r2.resize(m);
-      for (auto* a : {&fx, &fy, &fz, &qx, &qy, &qz, &hx, &hy, &hz, &overlap}) a->resize(m);
-      if constexpr (!LaneContactLaw<Law>) hist.resize(m);
-    }
+    double fx[cap], fy[cap], fz[cap], qx[cap], qy[cap], qz[cap], hx[cap], hy[cap], hz[cap], overlap[cap];
+    std::uint8_t touching[tile_entries];                      // per entry of the tile, in entry order
+    std::array<History, LaneContactLaw<Law> ? 1 : cap> hist;  // updated histories (laws without lanes)
   };
-  static constexpr Index tile_grains = 64;
   // Fixed blocks of the force pass (see compute_forces). In the cell-sorted 32k chute 47%
   // of the list entries stay inside their block (85% with 4096; larger blocks would leave
   // the 3600-grain thread test with a single block).
   static constexpr Index block_grains = 1024;
 
+  // How pass B finds a pair's periodic image: no periodic axis; a shift per list entry
+  // fixed at the build (a listed pair cannot change image before the next build when
+  // every periodic length exceeds 4 (R_max + skin)); or the minimum image every step.
+  enum class ImageMode { none, fixed, dynamic };
+
+  // The first overlap beyond max_overlap_fraction among lanes [0, valid) of a pack.
+  template <class T>
+  static void check_overlap(const T& overlap, const T& ri, const T& rj, double frac, const std::int32_t* I,
+                            const std::int32_t* J, std::size_t valid, OverlapFault& fault) noexcept {
+    const T limit = frac * lanes::select(rj < ri, rj, ri);
+    if (!lanes::any(overlap > limit)) [[likely]]
+      return;
+    for (std::size_t l = 0; l < std::min(valid, lanes::width_of<T>) && fault.i < 0; ++l) {
+      const double ov = lanes::get_lane(overlap, l), rmin = std::min(lanes::get_lane(ri, l), lanes::get_lane(rj, l));
+      if (ov > frac * rmin) fault = {I[l], J[l], ov / rmin};
+    }
+  }
+
   // Pass B's contact kernel over the tile's m touching entries, width_of<T> at a time
   // (the last pack padded with copies of contact 0, whose results are discarded).
   template <class T>
-  void lane_contacts(Tile& tile, std::size_t m, const Params& shared, double dt) const {
+  void lane_contacts(Tile& tile, std::size_t m, const Params& shared, double dt, double frac,
+                     OverlapFault& fault) const {
     constexpr std::size_t W = lanes::width_of<T>;
     const std::size_t nm = materials_.size();
     const double* v = grains_.v_data();
@@ -629,35 +740,27 @@ class Dem {
       tile.i[c] = tile.i[0], tile.j[c] = tile.j[0], tile.k[c] = tile.k[0];
       tile.dx[c] = tile.dx[0], tile.dy[c] = tile.dy[0], tile.dz[c] = tile.dz[0], tile.r2[c] = tile.r2[0];
     }
-    const std::int32_t* const ci = tile.i.data();
-    const std::int32_t* const cj = tile.j.data();
-    const std::int32_t* const ck = tile.k.data();
-    const double *const t_dx = tile.dx.data(), *const t_dy = tile.dy.data(), *const t_dz = tile.dz.data();
-    const double* const t_r2 = tile.r2.data();
-    double *const t_fx = tile.fx.data(), *const t_fy = tile.fy.data(), *const t_fz = tile.fz.data();
-    double *const t_qx = tile.qx.data(), *const t_qy = tile.qy.data(), *const t_qz = tile.qz.data();
-    double *const t_hx = tile.hx.data(), *const t_hy = tile.hy.data(), *const t_hz = tile.hz.data();
-    double* const t_ov = tile.overlap.data();
     const Params p_shared = shared;
     for (std::size_t c0 = 0; c0 < padded; c0 += W) {
-      const std::int32_t* I = ci + c0;
-      const std::int32_t* J = cj + c0;
-      const std::int32_t* K = ck + c0;
+      const std::int32_t* I = tile.i + c0;
+      const std::int32_t* J = tile.j + c0;
+      const std::int32_t* K = tile.k + c0;
       auto gather = [&](const double* a, const std::int32_t* idx, int stride, int off) {
         T r{};
         for (std::size_t l = 0; l < W; ++l) lanes::set_lane(r, l, a[stride * idx[l] + off]);
         return r;
       };
-      const T r2 = lanes::load<T>(t_r2 + c0);
+      const T r2 = lanes::load<T>(tile.r2 + c0);
       const T r = lanes::sqrt(r2);
       const T inv_r = 1.0 / r;
       LaneContact<T> lc;
-      lc.nx = lanes::load<T>(t_dx + c0) * inv_r;
-      lc.ny = lanes::load<T>(t_dy + c0) * inv_r;
-      lc.nz = lanes::load<T>(t_dz + c0) * inv_r;
+      lc.nx = lanes::load<T>(tile.dx + c0) * inv_r;
+      lc.ny = lanes::load<T>(tile.dy + c0) * inv_r;
+      lc.nz = lanes::load<T>(tile.dz + c0) * inv_r;
       const T ri = gather(rad, I, 1, 0), rj = gather(rad, J, 1, 0);
       const T rs = ri + rj;
       lc.overlap = rs - r;
+      check_overlap(lc.overlap, ri, rj, frac, I, J, m - c0, fault);
       const T sx = ri * gather(w, I, 3, 0) + rj * gather(w, J, 3, 0);
       const T sy = ri * gather(w, I, 3, 1) + rj * gather(w, J, 3, 1);
       const T sz = ri * gather(w, I, 3, 2) + rj * gather(w, J, 3, 2);
@@ -673,19 +776,19 @@ class Dem {
       } else {
         law_.force_lanes(p_shared, lc, dt);
       }
-      lanes::store(t_fx + c0, lc.fx), lanes::store(t_fy + c0, lc.fy);
-      lanes::store(t_fz + c0, lc.fz);
-      lanes::store(t_qx + c0, lc.ny * lc.ftz - lc.nz * lc.fty);
-      lanes::store(t_qy + c0, lc.nz * lc.ftx - lc.nx * lc.ftz);
-      lanes::store(t_qz + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
-      lanes::store(t_hx + c0, lc.hx), lanes::store(t_hy + c0, lc.hy);
-      lanes::store(t_hz + c0, lc.hz);
-      lanes::store(t_ov + c0, lc.overlap);
+      lanes::store(tile.fx + c0, lc.fx), lanes::store(tile.fy + c0, lc.fy);
+      lanes::store(tile.fz + c0, lc.fz);
+      lanes::store(tile.qx + c0, lc.ny * lc.ftz - lc.nz * lc.fty);
+      lanes::store(tile.qy + c0, lc.nz * lc.ftx - lc.nx * lc.ftz);
+      lanes::store(tile.qz + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
+      lanes::store(tile.hx + c0, lc.hx), lanes::store(tile.hy + c0, lc.hy);
+      lanes::store(tile.hz + c0, lc.hz);
+      lanes::store(tile.overlap + c0, lc.overlap);
     }
   }
 
   // The same for a law without lanes: law.force() per contact.
-  void generic_contacts(Tile& tile, std::size_t m, double dt) const {
+  void generic_contacts(Tile& tile, std::size_t m, double dt, double frac, OverlapFault& fault) const {
     const std::size_t nm = materials_.size();
     const double* v = grains_.v_data();
     const double* w = grains_.w_data();
@@ -700,6 +803,7 @@ class Dem {
       ContactState cs;
       cs.normal = Vec3(tile.dx[c] * inv_r, tile.dy[c] * inv_r, tile.dz[c] * inv_r);
       cs.overlap = rs - r;
+      check_overlap(cs.overlap, ri, rj, frac, tile.i + c, tile.j + c, 1, fault);
       const Vec3 wsum =
           ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) + rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
       cs.relative_velocity = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]) -
@@ -717,10 +821,43 @@ class Dem {
     }
   }
 
+  // Pass B's screening of list entries [k0, k1): every entry's separation is written at
+  // the next free slot of the tile and the slot kept only if the pair touches (no branch
+  // on touching); tile.touching records the outcome per entry. Returns the count kept.
+  template <ImageMode Mode>
+  std::size_t screen(Tile& tile, std::int32_t k0, std::int32_t k1) const {
+    const double* const x = grains_.x_data();
+    const double* const rad = grains_.radius_data();
+    const std::int32_t* const owner = owner_.data();
+    const std::int32_t* const partners = list_.partners();
+    [[maybe_unused]] const std::uint8_t* const code = image_code_.data();
+    [[maybe_unused]] const double* const shift = image_shift_.data();
+    [[maybe_unused]] const MinimumImage image = list_.image();
+    std::size_t m = 0;
+    for (std::int32_t k = k0; k < k1; ++k) {
+      const std::int32_t i = owner[k], j = partners[k];
+      double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+      if constexpr (Mode == ImageMode::fixed) {
+        const double* s = shift + 4 * code[k];
+        d[0] += s[0], d[1] += s[1], d[2] += s[2];
+      } else if constexpr (Mode == ImageMode::dynamic) {
+        image.apply(d);
+      }
+      const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      const double rs = rad[i] + rad[j];
+      const bool touching = r2 < rs * rs;
+      tile.i[m] = i, tile.j[m] = j, tile.k[m] = k;
+      tile.dx[m] = d[0], tile.dy[m] = d[1], tile.dz[m] = d[2], tile.r2[m] = r2;
+      tile.touching[k - k0] = touching;
+      m += touching;
+    }
+    return m;
+  }
+
   // One block of pass B (see compute_forces); returns its first overlap fault. Everything
   // the loops touch is a local here: the stores through the scratch and the uint8_t flags
   // (which may alias anything) would otherwise force reloads of every member pointer.
-  template <bool Commit>
+  template <bool Commit, ImageMode Mode>
   OverlapFault force_block(Index blk, Tile& tile) {
     const Index n = grains_.size();
     const double dt = Commit ? settings_.time_step : 0.0;
@@ -735,10 +872,7 @@ class Dem {
     const std::size_t nm = materials_.size();
     const double frac = settings_.max_overlap_fraction;
     [[maybe_unused]] const std::int32_t* const offsets = list_.offsets();
-    [[maybe_unused]] const std::int32_t* const partners = list_.partners();
-    [[maybe_unused]] const MinimumImage image = list_.image();
     [[maybe_unused]] const std::int32_t* const cross = cross_slot_.data();
-    [[maybe_unused]] const std::int32_t* const owner = owner_.data();
     [[maybe_unused]] std::uint8_t* const active = active_.data();
     [[maybe_unused]] History* const hist = history_.data();
     [[maybe_unused]] Reaction* const reac = reactions_.data();
@@ -773,64 +907,40 @@ class Dem {
       for (int d = 0; d < 3; ++d) f[3 * i + d] = fi[d], tq[3 * i + d] = ti[d];
     }
     if constexpr (Law::enabled) {
-      for (Index tb = bb; tb < be; tb += tile_grains) {
-        const Index te = std::min(be, tb + tile_grains);
-        tile.reserve(static_cast<std::size_t>(offsets[te] - offsets[tb]));
-        std::int32_t* ci = tile.i.data();
-        std::int32_t* cj = tile.j.data();
-        std::int32_t* ck = tile.k.data();
-        double* cdx = tile.dx.data();
-        double* cdy = tile.dy.data();
-        double* cdz = tile.dz.data();
-        double* cr2 = tile.r2.data();
-        // screen the tile's entries: touching ones are appended without a branch
-        // (one flat loop over the tile's entries: no loop exit per row to mispredict)
-        std::size_t m = 0;
-        for (std::int32_t k = offsets[tb]; k < offsets[te]; ++k) {
-          const std::int32_t i = owner[k], j = partners[k];
-          double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
-          image.apply(d);
-          const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-          const double rs = rad[i] + rad[j];
-          const bool touching = r2 < rs * rs;
-          ci[m] = i, cj[m] = j, ck[m] = k;
-          cdx[m] = d[0], cdy[m] = d[1], cdz[m] = d[2], cr2[m] = r2;
-          const bool ended = (active[k] != 0) & !touching;
-          if (ended) {  // contact ended (rare; no branch on touching)
-            active[k] = 0;
+      const std::int32_t kb = offsets[bb], ke = offsets[be];
+      for (std::int32_t k0 = kb; k0 < ke; k0 += static_cast<std::int32_t>(tile_entries)) {
+        const std::int32_t k1 = std::min(ke, k0 + static_cast<std::int32_t>(tile_entries));
+        const std::size_t m = screen<Mode>(tile, k0, k1);
+        // contacts that ended since the last step (rare) lose their history and reaction
+        for (std::int32_t k = k0; k < k1; ++k) {
+          const std::uint8_t now = tile.touching[k - k0];
+          if (active[k] > now) {
             if constexpr (Commit) hist[k] = zero_history();
             if (cross[k] >= 0) reac[cross[k]] = {Vec3::Zero(), Vec3::Zero()};
           }
-          m += touching;
+          active[k] = now;
         }
         if (m == 0) continue;
         if constexpr (LaneContactLaw<Law>) {
           if (nm == 1)
-            lane_contacts<lanes::Lanes>(tile, m, pair_params_[0], dt);
+            lane_contacts<lanes::Lanes>(tile, m, pair_params_[0], dt, frac, fault);
           else
-            lane_contacts<double>(tile, m, pair_params_[0], dt);
+            lane_contacts<double>(tile, m, pair_params_[0], dt, frac, fault);
         } else {
-          generic_contacts(tile, m, dt);
+          generic_contacts(tile, m, dt, frac, fault);
         }
         // histories, sums in entry order: on i, and on j in this block or its cross slot
-        const double *const t_fx = tile.fx.data(), *const t_fy = tile.fy.data(), *const t_fz = tile.fz.data();
-        const double *const t_qx = tile.qx.data(), *const t_qy = tile.qy.data(), *const t_qz = tile.qz.data();
-        const double *const t_hx = tile.hx.data(), *const t_hy = tile.hy.data(), *const t_hz = tile.hz.data();
-        const double* const t_ov = tile.overlap.data();
         for (std::size_t c = 0; c < m; ++c) {
-          const std::int32_t i = ci[c], j = cj[c], k = ck[c];
+          const std::int32_t i = tile.i[c], j = tile.j[c], k = tile.k[c];
           const double ri = rad[i], rj = rad[j];
-          const double ov = t_ov[c];
-          if (ov > frac * std::min(ri, rj) && fault.i < 0) fault = {i, j, ov / std::min(ri, rj)};
           if constexpr (Commit) {
             if constexpr (LaneContactLaw<Law>)
-              hist[k] = Vec3(t_hx[c], t_hy[c], t_hz[c]);
+              hist[k] = Vec3(tile.hx[c], tile.hy[c], tile.hz[c]);
             else
               hist[k] = tile.hist[c];
           }
-          active[k] = 1;
-          const double F[3] = {t_fx[c], t_fy[c], t_fz[c]};
-          const double q[3] = {t_qx[c], t_qy[c], t_qz[c]};
+          const double F[3] = {tile.fx[c], tile.fy[c], tile.fz[c]};
+          const double q[3] = {tile.qx[c], tile.qy[c], tile.qz[c]};
           for (int d = 0; d < 3; ++d) f[3 * i + d] += F[d], tq[3 * i + d] -= ri * q[d];
           if (j < be) {
             for (int d = 0; d < 3; ++d) f[3 * j + d] -= F[d], tq[3 * j + d] -= rj * q[d];
@@ -862,7 +972,19 @@ class Dem {
     const int nt = max_threads();
     if (tiles_.size() < static_cast<std::size_t>(nt)) tiles_.resize(static_cast<std::size_t>(nt));
     auto block = [&](Index blk, int t) {
-      faults[static_cast<std::size_t>(blk)] = force_block<Commit>(blk, tiles_[static_cast<std::size_t>(t)]);
+      Tile& tile = tiles_[static_cast<std::size_t>(t)];
+      OverlapFault& fault = faults[static_cast<std::size_t>(blk)];
+      switch (image_mode_) {
+        case ImageMode::none:
+          fault = force_block<Commit, ImageMode::none>(blk, tile);
+          break;
+        case ImageMode::fixed:
+          fault = force_block<Commit, ImageMode::fixed>(blk, tile);
+          break;
+        case ImageMode::dynamic:
+          fault = force_block<Commit, ImageMode::dynamic>(blk, tile);
+          break;
+      }
     };
     // the blocks whose grains this thread integrates in passes A and C
     block_chunks(n, [&](Index b, Index e, int t) {
@@ -908,9 +1030,11 @@ class Dem {
     body(Index{0}, n, 0);
   }
 
-  // Pass C: reactions gathered per grain in entry order, then the second half step.
-  template <bool Integrate>
-  void gather() {
+  // Pass C: reactions gathered per grain in entry order, then the second half step; with
+  // Advance, also pass A of the next step for the same grain (one sweep instead of two).
+  template <bool Integrate, bool Advance>
+  HalfStep gather() {
+    static_assert(Integrate || !Advance);
     const Index n = grains_.size();
     double* f = grains_.f_data();
     double* tq = grains_.t_data();
@@ -919,22 +1043,28 @@ class Dem {
     const double dt = settings_.time_step;
     constexpr bool heats = (HeatSource<Forces> || ...);
     [[maybe_unused]] double* temp = grains_.temperature_data();
-    block_chunks(n, [&](Index b, Index e, int) {
-      for (Index j = b; j < e; ++j) {
+    HalfStep h(Advance ? max_threads() : 0);
+    [[maybe_unused]] const FirstHalf a = first_half_setup();
+    block_chunks(n, [&](Index b, Index e, int t) {
+      [[maybe_unused]] double w = 0.0;
+      [[maybe_unused]] Index nan_at = -1;
+      for (Index j0 = b; j0 < e; j0 += sweep_grains) {
+        const Index j1 = std::min(e, j0 + sweep_grains);
         if constexpr (Law::enabled) {
-          Vec3 fj(f[3 * j], f[3 * j + 1], f[3 * j + 2]), tj(tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]);
           // reactions of pairs from earlier blocks; inactive entries hold zero reactions
-          for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
-            const Reaction& re = reactions_[static_cast<std::size_t>(m)];
-            fj += re.force;
-            tj += re.torque;
+          const Reaction* const reac = reactions_.data();
+          for (Index j = j0; j < j1; ++j) {
+            double fj[3] = {f[3 * j], f[3 * j + 1], f[3 * j + 2]}, tj[3] = {tq[3 * j], tq[3 * j + 1], tq[3 * j + 2]};
+            for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m)
+              for (int d = 0; d < 3; ++d) fj[d] += reac[m].force[d], tj[d] += reac[m].torque[d];
+            for (int d = 0; d < 3; ++d) f[3 * j + d] = fj[d], tq[3 * j + d] = tj[d];
           }
-          for (int d = 0; d < 3; ++d) f[3 * j + d] = fj[d], tq[3 * j + d] = tj[d];
         }
         if constexpr (Integrate) {
-          integrator_.after_force(kin, j, dt);
+          for (Index j = j0; j < j1; ++j) integrator_.after_force(kin, j, dt);
           if constexpr (heats) {
-            if (kin.inv_mass[j] != 0.0) {
+            for (Index j = j0; j < j1; ++j) {
+              if (kin.inv_mass[j] == 0.0) continue;
               double q = 0.0;
               std::apply([&](const auto&... fs) { ((q += heat_of(fs, j)), ...); }, forces_);
               temp[j] +=
@@ -942,8 +1072,12 @@ class Dem {
             }
           }
         }
+        if constexpr (Advance) advance(a, j0, j1, w, nan_at, h.leaving[static_cast<std::size_t>(t)]);
       }
+      if constexpr (Advance)
+        h.worst[static_cast<std::size_t>(t) * 8] = w, h.bad[static_cast<std::size_t>(t) * 8] = nan_at;
     });
+    return h;
   }
   template <class F>
   double heat_of(const F& f, Index j) const noexcept {
@@ -971,7 +1105,10 @@ class Dem {
   std::vector<std::uint8_t> active_;
   std::vector<Reaction> reactions_;  // per cross-block entry, by partner
   std::vector<std::int32_t> cross_slot_, cross_offsets_;
-  std::vector<std::int32_t> owner_;  // row (grain i) of each list entry
+  std::vector<std::int32_t> owner_;       // row (grain i) of each list entry
+  std::vector<std::uint8_t> image_code_;  // periodic shift of each list entry (ImageMode::fixed)
+  std::array<double, 27 * 4> image_shift_{};
+  ImageMode image_mode_ = ImageMode::none;
   std::vector<Tile> tiles_;
   std::vector<Index> listed_index_;
   bool list_dirty_ = true, forces_valid_ = false;
