@@ -114,9 +114,10 @@ REGOLITH_GRAIN_INLINE void coulomb_limit(LaneContact<T>& c, T vtx, T vty, T vtz,
   c.ftx = select(slide, c.ftx * s, c.ftx), c.fty = select(slide, c.fty * s, c.fty);
   c.ftz = select(slide, c.ftz * s, c.ftz);
   const auto reset = slide & kt_positive;
-  c.hx = select(reset, -(c.ftx + ct * vtx) / kt, c.hx);
-  c.hy = select(reset, -(c.fty + ct * vty) / kt, c.hy);
-  c.hz = select(reset, -(c.ftz + ct * vtz) / kt, c.hz);
+  const T inv_kt = 1.0 / kt;  // one division, not three: the pack waits on the divider here
+  c.hx = select(reset, -(c.ftx + ct * vtx) * inv_kt, c.hx);
+  c.hy = select(reset, -(c.fty + ct * vty) * inv_kt, c.hy);
+  c.hz = select(reset, -(c.ftz + ct * vtz) * inv_kt, c.hz);
 }
 
 // ContactState and history into one scalar lane, and the result back.

@@ -5,7 +5,7 @@
 // grain-grain and grain-wall contact, an integrator, and any number of external forces
 // (Gravity, FieldForce for the coupling). A step is three fused per-grain passes:
 //   A  integrator.before_force, elastic walls, outlets, displacement since the list build
-//   B  in fixed blocks of grains (1024, whatever the thread count; thread t takes a
+//   B  in fixed blocks of grains (block_size(n), whatever the thread count; thread t takes a
 //      contiguous run of blocks, the grains it also integrates in A and C), tile by tile:
 //      external forces and wall contacts; the half-list entries of the tile screened
 //      and the touching ones compacted; the contact law over them lanes::width at a time
@@ -26,6 +26,7 @@
 #include <array>
 #include <concepts>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <string>
@@ -607,6 +608,7 @@ class Dem {
     cross_slot_.assign(owner.size(), -1);
     cross_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
     std::int32_t count = 0;
+    const Index block_grains = block_size(n);
     for (Index j = 0; j < n; ++j) {
       for (std::int32_t m = toff[j]; m < toff[j + 1]; ++m) {
         const std::int32_t k = tent[m];
@@ -636,23 +638,23 @@ class Dem {
           image.length[static_cast<std::size_t>(d)] <= 4.0 * (r_max + skin))
         image_mode_ = ImageMode::dynamic;
     if (image_mode_ == ImageMode::dynamic) return;
-    // code = sum over axes of (1 + s_d) 3^d, s_d in {-1, 0, 1} the multiple of L_d added
-    for (int c = 0; c < 27; ++c) {
-      const int s[3] = {c % 3 - 1, (c / 3) % 3 - 1, c / 9 - 1};
+    // code = sum over axes of (1 + s_d) 4^d, s_d in {-1, 0, 1} the multiple of L_d added
+    // (two bits per axis, so that the vector screen decodes it with shifts and masks)
+    for (int c = 0; c < 64; ++c)
       for (int d = 0; d < 3; ++d)
-        image_shift_[static_cast<std::size_t>(4 * c + d)] = s[d] * image.length[static_cast<std::size_t>(d)];
-    }
+        image_shift_[static_cast<std::size_t>(4 * c + d)] =
+            (((c >> (2 * d)) & 3) - 1) * image.length[static_cast<std::size_t>(d)];
     const double* x = grains_.x_data();
     const std::int32_t* partners = list_.partners();
     image_code_.resize(static_cast<std::size_t>(list_.size()));
     for (std::size_t k = 0; k < image_code_.size(); ++k) {
       const std::int32_t i = owner_[k], j = partners[k];
       int c = 0;
-      for (int d = 2; d >= 0; --d) {
+      for (int d = 0; d < 3; ++d) {
         const auto ud = static_cast<std::size_t>(d);
         const double dx = x[3 * i + d] - x[3 * j + d], half = 0.5 * image.length[ud];
         const int s = !image.periodic[ud] ? 0 : dx > half ? -1 : dx < -half ? 1 : 0;
-        c = 3 * c + (s + 1);
+        c |= (s + 1) << (2 * d);
       }
       image_code_[k] = static_cast<std::uint8_t>(c);
     }
@@ -699,10 +701,12 @@ class Dem {
     std::uint8_t touching[tile_entries];                      // per entry of the tile, in entry order
     std::array<History, LaneContactLaw<Law> ? 1 : cap> hist;  // updated histories (laws without lanes)
   };
-  // Fixed blocks of the force pass (see compute_forces). In the cell-sorted 32k chute 47%
-  // of the list entries stay inside their block (85% with 4096; larger blocks would leave
-  // the 3600-grain thread test with a single block).
-  static constexpr Index block_grains = 1024;
+  // Fixed blocks of the force pass (see compute_forces): n/8 grains rounded up to a
+  // multiple of 1024, within [1024, 8192]; a function of n alone, so results do not depend
+  // on the thread count. In the cell-sorted 32k chute (4096 grains per block) 85% of the
+  // list entries stay inside their block (47% with 1024), and the 3600-grain thread test
+  // still has four blocks.
+  static Index block_size(Index n) noexcept { return std::clamp<Index>((n / 8 + 1023) / 1024 * 1024, 1024, 8192); }
 
   // How pass B finds a pair's periodic image: no periodic axis; a shift per list entry
   // fixed at the build (a listed pair cannot change image before the next build when
@@ -834,7 +838,11 @@ class Dem {
     [[maybe_unused]] const double* const shift = image_shift_.data();
     [[maybe_unused]] const MinimumImage image = list_.image();
     std::size_t m = 0;
-    for (std::int32_t k = k0; k < k1; ++k) {
+    std::int32_t k = k0;
+#if defined(__AVX2__)
+    if constexpr (Mode != ImageMode::dynamic) m = screen_avx2<Mode>(tile, k, k1);
+#endif
+    for (; k < k1; ++k) {
       const std::int32_t i = owner[k], j = partners[k];
       double d[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
       if constexpr (Mode == ImageMode::fixed) {
@@ -853,6 +861,96 @@ class Dem {
     }
     return m;
   }
+
+#if defined(__AVX2__)
+  // The screen four entries at a time: the coordinates and radii gathered, the touching
+  // entries packed to the front with a permutation chosen by the comparison mask. The same
+  // IEEE operations as the scalar loop (no FMA: -ffp-contract=off), so the same results.
+  // Advances k past the entries done; returns the count kept.
+  template <ImageMode Mode>
+  std::size_t screen_avx2(Tile& tile, std::int32_t& k, std::int32_t k1) const {
+    // for each 4-bit mask: the lanes set, in order, as 32-bit pairs (doubles) and singles
+    struct Pack {
+      alignas(32) std::int32_t pairs[16][8];
+      alignas(16) std::int32_t singles[16][4];
+      std::uint32_t bytes[16];  // one byte per lane: touching or not
+    };
+    static constexpr Pack pack = [] {
+      Pack p{};
+      for (int mask = 0; mask < 16; ++mask) {
+        int n = 0;
+        p.bytes[mask] = 0;
+        for (int l = 0; l < 4; ++l) {
+          if (mask >> l & 1) {
+            p.pairs[mask][2 * n] = 2 * l, p.pairs[mask][2 * n + 1] = 2 * l + 1;
+            p.singles[mask][n] = l;
+            ++n;
+          }
+          p.bytes[mask] |= static_cast<std::uint32_t>(mask >> l & 1) << (8 * l);
+        }
+      }
+      return p;
+    }();
+    const double* const x = grains_.x_data();
+    const double* const rad = grains_.radius_data();
+    const std::int32_t* const owner = owner_.data();
+    const std::int32_t* const partners = list_.partners();
+    [[maybe_unused]] const std::uint8_t* const code = image_code_.data();
+    const MinimumImage image = list_.image();
+    const __m256d lx = _mm256_set1_pd(image.length[0]), ly = _mm256_set1_pd(image.length[1]),
+                  lz = _mm256_set1_pd(image.length[2]);
+    const __m128i three = _mm_set1_epi32(3), one = _mm_set1_epi32(1), lane = _mm_setr_epi32(0, 1, 2, 3);
+    const std::int32_t k0 = k;
+    std::size_t m = 0;
+    // the masked form with a zero source: GCC 12 warns that the plain form's source is
+    // uninitialised (it is not; the warning is a compiler bug)
+    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), zero = _mm256_setzero_pd();
+    auto gather = [&](const double* base, __m128i idx) { return _mm256_mask_i32gather_pd(zero, base, idx, all, 8); };
+    auto permute = [](__m256d a, __m256i p) {
+      return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(a), p));
+    };
+    for (; k + 4 <= k1; k += 4) {
+      const __m128i iv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(owner + k));
+      const __m128i jv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners + k));
+      const __m128i i3 = _mm_add_epi32(_mm_add_epi32(iv, iv), iv), j3 = _mm_add_epi32(_mm_add_epi32(jv, jv), jv);
+      __m256d dx = _mm256_sub_pd(gather(x, i3), gather(x, j3));
+      __m256d dy = _mm256_sub_pd(gather(x + 1, i3), gather(x + 1, j3));
+      __m256d dz = _mm256_sub_pd(gather(x + 2, i3), gather(x + 2, j3));
+      if constexpr (Mode == ImageMode::fixed) {
+        std::int32_t c4;
+        std::memcpy(&c4, code + k, 4);
+        const __m128i c = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(c4));
+        auto shift = [&](int bits, __m256d len) {
+          const __m128i s = _mm_sub_epi32(_mm_and_si128(_mm_srli_epi32(c, bits), three), one);
+          return _mm256_mul_pd(_mm256_cvtepi32_pd(s), len);
+        };
+        dx = _mm256_add_pd(dx, shift(0, lx));
+        dy = _mm256_add_pd(dy, shift(2, ly));
+        dz = _mm256_add_pd(dz, shift(4, lz));
+      }
+      const __m256d r2 =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+      const __m256d rs = _mm256_add_pd(gather(rad, iv), gather(rad, jv));
+      const int mask = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ));
+      std::memcpy(tile.touching + (k - k0), &pack.bytes[mask], 4);
+      const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(pack.pairs[mask]));
+      _mm256_storeu_pd(tile.dx + m, permute(dx, p));
+      _mm256_storeu_pd(tile.dy + m, permute(dy, p));
+      _mm256_storeu_pd(tile.dz + m, permute(dz, p));
+      _mm256_storeu_pd(tile.r2 + m, permute(r2, p));
+      const __m256i q = _mm256_castsi128_si256(_mm_load_si128(reinterpret_cast<const __m128i*>(pack.singles[mask])));
+      auto store_ints = [&](std::int32_t* out, __m128i v) {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + m),
+                         _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(_mm256_castsi128_si256(v), q)));
+      };
+      store_ints(tile.i, iv);
+      store_ints(tile.j, jv);
+      store_ints(tile.k, _mm_add_epi32(_mm_set1_epi32(k), lane));
+      m += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+    }
+    return m;
+  }
+#endif
 
   // One block of pass B (see compute_forces); returns its first overlap fault. Everything
   // the loops touch is a local here: the stores through the scratch and the uint8_t flags
@@ -877,6 +975,7 @@ class Dem {
     [[maybe_unused]] History* const hist = history_.data();
     [[maybe_unused]] Reaction* const reac = reactions_.data();
     OverlapFault fault;
+    const Index block_grains = block_size(n);
     const Index bb = blk * block_grains, be = std::min(n, bb + block_grains);
     // external forces and walls
     for (Index i = bb; i < be; ++i) {
@@ -956,7 +1055,7 @@ class Dem {
 
   // Pass B. Commit = false evaluates forces without advancing histories (set-up).
   //
-  // Grains are processed in fixed blocks of block_grains (independent of the thread
+  // Grains are processed in fixed blocks of block_size(n) (independent of the thread
   // count), each block by one thread in a fixed order, tile by tile: external forces and
   // walls for the block's grains, then each tile's touching entries (screened and
   // compacted), the contact kernel over them, and the sums. A pair whose partner j lies
@@ -967,6 +1066,7 @@ class Dem {
   void compute_forces() {
     const Index n = grains_.size();
     const double frac = settings_.max_overlap_fraction;
+    const Index block_grains = block_size(n);
     const Index blocks = (n + block_grains - 1) / block_grains;
     std::vector<OverlapFault> faults(static_cast<std::size_t>(blocks));
     const int nt = max_threads();
@@ -1017,6 +1117,7 @@ class Dem {
   static void block_chunks(Index n, Body&& body) {
 #ifdef _OPENMP
     if (n >= detail::parallel_min_grains && omp_get_max_threads() > 1) {
+      const Index block_grains = block_size(n);
       const Index blocks = (n + block_grains - 1) / block_grains;
 #pragma omp parallel
       {
@@ -1107,7 +1208,7 @@ class Dem {
   std::vector<std::int32_t> cross_slot_, cross_offsets_;
   std::vector<std::int32_t> owner_;       // row (grain i) of each list entry
   std::vector<std::uint8_t> image_code_;  // periodic shift of each list entry (ImageMode::fixed)
-  std::array<double, 27 * 4> image_shift_{};
+  std::array<double, 64 * 4> image_shift_{};
   ImageMode image_mode_ = ImageMode::none;
   std::vector<Tile> tiles_;
   std::vector<Index> listed_index_;
