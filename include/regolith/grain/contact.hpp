@@ -103,7 +103,7 @@ REGOLITH_GRAIN_INLINE void update_tangential_history(LaneContact<T>& c, T vtx, T
 // Coulomb cut-off: if the trial force exceeds mu |F_n| the contact slides at the limit and
 // the spring is shortened to match (so that unloading starts from the sliding force).
 template <class T, class M>
-REGOLITH_GRAIN_INLINE void coulomb_limit(LaneContact<T>& c, T vtx, T vty, T vtz, T limit, T kt, M kt_positive,
+REGOLITH_GRAIN_INLINE void coulomb_limit(LaneContact<T>& c, T vtx, T vty, T vtz, T limit, T inv_kt, M kt_positive,
                                          T ct) noexcept {
   using lanes::select;
   using lanes::sqrt;
@@ -114,7 +114,6 @@ REGOLITH_GRAIN_INLINE void coulomb_limit(LaneContact<T>& c, T vtx, T vty, T vtz,
   c.ftx = select(slide, c.ftx * s, c.ftx), c.fty = select(slide, c.fty * s, c.fty);
   c.ftz = select(slide, c.ftz * s, c.ftz);
   const auto reset = slide & kt_positive;
-  const T inv_kt = 1.0 / kt;  // one division, not three: the pack waits on the divider here
   c.hx = select(reset, -(c.ftx + ct * vtx) * inv_kt, c.hx);
   c.hy = select(reset, -(c.fty + ct * vty) * inv_kt, c.hy);
   c.hz = select(reset, -(c.ftz + ct * vtz) * inv_kt, c.hz);
@@ -192,21 +191,25 @@ struct LinearSpringDashpot {
     double damp_mass;  ///< 1/s
     double damp_t;     ///< c_t = damp_t m*
     double mu;
-    double zeta;  ///< damping ratio from e (for the stability limit)
+    double zeta;    ///< damping ratio from e (for the stability limit)
+    double inv_kt;  ///< 1 / kt (0 if kt = 0): the Coulomb reset multiplies, the divider is busy
   };
   using History = Vec3;
   static constexpr bool enabled = true;
 
   [[nodiscard]] Params params(const PairProperties& pp) const {
     const double zeta = damping_ratio_from_restitution(pp.restitution);
-    if (gamma_n >= 0.0) return {pp.normal_stiffness, pp.tangential_stiffness, 0.0, gamma_n, gamma_t, pp.friction, -1.0};
+    const double inv_kt = pp.tangential_stiffness > 0.0 ? 1.0 / pp.tangential_stiffness : 0.0;
+    if (gamma_n >= 0.0)
+      return {pp.normal_stiffness, pp.tangential_stiffness, 0.0, gamma_n, gamma_t, pp.friction, -1.0, inv_kt};
     return {pp.normal_stiffness,
             pp.tangential_stiffness,
             2.0 * zeta * std::sqrt(pp.normal_stiffness),
             0.0,
             gamma_t,
             pp.friction,
-            zeta};
+            zeta,
+            inv_kt};
   }
 
   [[nodiscard]] REGOLITH_GRAIN_INLINE ContactForce force(const Params& p, const ContactState& c, History& xi,
@@ -228,8 +231,7 @@ struct LinearSpringDashpot {
     const T ct = p.damp_t * c.m_eff;
     c.ftx = -p.kt * c.hx - ct * vtx, c.fty = -p.kt * c.hy - ct * vty, c.ftz = -p.kt * c.hz - ct * vtz;
     const T limit = p.mu * select(fn < 0.0, T{}, fn);
-    const T kt = T{} + p.kt;
-    detail::coulomb_limit(c, vtx, vty, vtz, limit, kt, kt > 0.0, ct);
+    detail::coulomb_limit(c, vtx, vty, vtz, limit, T{} + p.inv_kt, T{} + p.kt > 0.0, ct);
     c.fx = fn * c.nx + c.ftx, c.fy = fn * c.ny + c.fty, c.fz = fn * c.nz + c.ftz;
   }
 
@@ -292,7 +294,7 @@ struct HertzMindlin {
     const T ct = k_damp * p.beta * sqrt(st * c.m_eff);
     c.ftx = -st * c.hx - ct * vtx, c.fty = -st * c.hy - ct * vty, c.ftz = -st * c.hz - ct * vtz;
     const T limit = p.mu * select(fn < 0.0, T{}, fn);
-    detail::coulomb_limit(c, vtx, vty, vtz, limit, st, st > 0.0, ct);
+    detail::coulomb_limit(c, vtx, vty, vtz, limit, 1.0 / st, st > 0.0, ct);
     c.fx = fn * c.nx + c.ftx, c.fy = fn * c.ny + c.fty, c.fz = fn * c.nz + c.ftz;
   }
 

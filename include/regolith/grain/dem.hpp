@@ -298,7 +298,8 @@ class Dem {
     const double n = std::max<double>(1.0, static_cast<double>(grains_.size()));
     const double entries = static_cast<double>(list_.size());
     return static_cast<double>(Grains::bytes_per_grain()) +
-           (static_cast<double>(list_.bytes()) + entries * (sizeof(History) + 2 * sizeof(std::int32_t) + 1.0) +
+           (static_cast<double>(list_.bytes()) +
+            entries * (sizeof(History) + sizeof(double) + 2 * sizeof(std::int32_t) + 2.0) +
             static_cast<double>(reactions_.size() * sizeof(Reaction) + cross_offsets_.size() * sizeof(std::int32_t))) /
                n +
            static_cast<double>(contact_walls_.size()) * sizeof(History) + sizeof(Index);
@@ -618,6 +619,12 @@ class Dem {
       cross_offsets_[static_cast<std::size_t>(j) + 1] = count;
     }
     reactions_.assign(static_cast<std::size_t>(count), Reaction{Vec3::Zero(), Vec3::Zero()});
+    // effective masses per entry (masses are fixed per grain; pairs of two frozen grains are
+    // never listed): one gather instead of two and no division per contact in pass B
+    const double* im = grains_.inv_mass_data();
+    const std::int32_t* partners = list_.partners();
+    entry_mass_.resize(owner.size());
+    for (std::size_t k = 0; k < owner.size(); ++k) entry_mass_[k] = 1.0 / (im[owner[k]] + im[partners[k]]);
   }
 
   // The periodic image of every list entry, fixed at the build (see ImageMode): positions
@@ -708,6 +715,13 @@ class Dem {
   // still has four blocks.
   static Index block_size(Index n) noexcept { return std::clamp<Index>((n / 8 + 1023) / 1024 * 1024, 1024, 8192); }
 
+  // Byte l of eight flags read as one word (the flags are 0 or 1).
+  static bool active_was(std::uint64_t word, std::int32_t l) noexcept {
+    std::uint8_t b[8];
+    std::memcpy(b, &word, 8);
+    return b[l] != 0;
+  }
+
   // How pass B finds a pair's periodic image: no periodic axis; a shift per list entry
   // fixed at the build (a listed pair cannot change image before the next build when
   // every periodic length exceeds 4 (R_max + skin)); or the minimum image every step.
@@ -736,9 +750,9 @@ class Dem {
     const double* v = grains_.v_data();
     const double* w = grains_.w_data();
     const double* rad = grains_.radius_data();
-    const double* im = grains_.inv_mass_data();
     const int* mat = grains_.material_data();
     const double* hist = history_.data()->data();
+    const double* entry_mass = entry_mass_.data();
     const std::size_t padded = (m + W - 1) / W * W;
     for (std::size_t c = m; c < padded; ++c) {
       tile.i[c] = tile.i[0], tile.j[c] = tile.j[0], tile.k[c] = tile.k[0];
@@ -771,7 +785,7 @@ class Dem {
       lc.vx = (gather(v, I, 3, 0) - gather(v, J, 3, 0)) - (sy * lc.nz - sz * lc.ny);
       lc.vy = (gather(v, I, 3, 1) - gather(v, J, 3, 1)) - (sz * lc.nx - sx * lc.nz);
       lc.vz = (gather(v, I, 3, 2) - gather(v, J, 3, 2)) - (sx * lc.ny - sy * lc.nx);
-      lc.m_eff = 1.0 / (gather(im, I, 1, 0) + gather(im, J, 1, 0));
+      lc.m_eff = gather(entry_mass, K, 1, 0);
       lc.r_eff = ri * rj / rs;
       lc.hx = gather(hist, K, 3, 0), lc.hy = gather(hist, K, 3, 1), lc.hz = gather(hist, K, 3, 2);
       if constexpr (W == 1) {
@@ -797,7 +811,6 @@ class Dem {
     const double* v = grains_.v_data();
     const double* w = grains_.w_data();
     const double* rad = grains_.radius_data();
-    const double* im = grains_.inv_mass_data();
     const int* mat = grains_.material_data();
     for (std::size_t c = 0; c < m; ++c) {
       const std::int32_t i = tile.i[c], j = tile.j[c], k = tile.k[c];
@@ -812,7 +825,7 @@ class Dem {
           ri * Vec3(w[3 * i], w[3 * i + 1], w[3 * i + 2]) + rj * Vec3(w[3 * j], w[3 * j + 1], w[3 * j + 2]);
       cs.relative_velocity = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]) - Vec3(v[3 * j], v[3 * j + 1], v[3 * j + 2]) -
                              wsum.cross(cs.normal);
-      cs.effective_mass = 1.0 / (im[i] + im[j]);
+      cs.effective_mass = entry_mass_[static_cast<std::size_t>(k)];
       cs.effective_radius = ri * rj / rs;
       History h = history_[static_cast<std::size_t>(k)];
       const ContactForce cf =
@@ -1011,13 +1024,23 @@ class Dem {
         const std::int32_t k1 = std::min(ke, k0 + static_cast<std::int32_t>(tile_entries));
         const std::size_t m = screen<Mode>(tile, k0, k1);
         // contacts that ended since the last step (rare) lose their history and reaction
-        for (std::int32_t k = k0; k < k1; ++k) {
-          const std::uint8_t now = tile.touching[k - k0];
-          if (active[k] > now) {
-            if constexpr (Commit) hist[k] = zero_history();
-            if (cross[k] >= 0) reac[cross[k]] = {Vec3::Zero(), Vec3::Zero()};
-          }
-          active[k] = now;
+        auto end_contact = [&](std::int32_t k) {
+          if constexpr (Commit) hist[k] = zero_history();
+          if (cross[k] >= 0) reac[cross[k]] = {Vec3::Zero(), Vec3::Zero()};
+        };
+        std::int32_t k = k0;
+        for (; k + 8 <= k1; k += 8) {  // eight flags at a time: endings are rare
+          std::uint64_t was, now;
+          std::memcpy(&was, active + k, 8);
+          std::memcpy(&now, tile.touching + (k - k0), 8);
+          std::memcpy(active + k, &now, 8);
+          if ((was & ~now) != 0)
+            for (std::int32_t l = 0; l < 8; ++l)
+              if (active_was(was, l) && tile.touching[k - k0 + l] == 0) end_contact(k + l);
+        }
+        for (; k < k1; ++k) {
+          if (active[k] > tile.touching[k - k0]) end_contact(k);
+          active[k] = tile.touching[k - k0];
         }
         if (m == 0) continue;
         if constexpr (LaneContactLaw<Law>) {
@@ -1207,6 +1230,7 @@ class Dem {
   std::vector<Reaction> reactions_;  // per cross-block entry, by partner
   std::vector<std::int32_t> cross_slot_, cross_offsets_;
   std::vector<std::int32_t> owner_;       // row (grain i) of each list entry
+  std::vector<double> entry_mass_;        // effective mass 1 / (1/m_i + 1/m_j) of each list entry
   std::vector<std::uint8_t> image_code_;  // periodic shift of each list entry (ImageMode::fixed)
   std::array<double, 64 * 4> image_shift_{};
   ImageMode image_mode_ = ImageMode::none;
