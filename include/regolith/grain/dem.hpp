@@ -915,20 +915,21 @@ class Dem {
     const __m128i three = _mm_set1_epi32(3), one = _mm_set1_epi32(1), lane = _mm_setr_epi32(0, 1, 2, 3);
     const std::int32_t k0 = k;
     std::size_t m = 0;
-    // the masked form with a zero source: GCC 12 warns that the plain form's source is
-    // uninitialised (it is not; the warning is a compiler bug)
-    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), zero = _mm256_setzero_pd();
-    auto gather = [&](const double* base, __m128i idx) { return _mm256_mask_i32gather_pd(zero, base, idx, all, 8); };
+    // lanes filled by scalar loads (on the Zen 5 development machine 8% faster per step
+    // than vgatherdpd, which also made the kernel slower)
+    auto gather = [](const double* base, const std::int32_t* idx, int stride) {
+      return _mm256_setr_pd(base[stride * idx[0]], base[stride * idx[1]], base[stride * idx[2]], base[stride * idx[3]]);
+    };
     auto permute = [](__m256d a, __m256i p) {
       return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(a), p));
     };
     for (; k + 4 <= k1; k += 4) {
       const __m128i iv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(owner + k));
       const __m128i jv = _mm_loadu_si128(reinterpret_cast<const __m128i*>(partners + k));
-      const __m128i i3 = _mm_add_epi32(_mm_add_epi32(iv, iv), iv), j3 = _mm_add_epi32(_mm_add_epi32(jv, jv), jv);
-      __m256d dx = _mm256_sub_pd(gather(x, i3), gather(x, j3));
-      __m256d dy = _mm256_sub_pd(gather(x + 1, i3), gather(x + 1, j3));
-      __m256d dz = _mm256_sub_pd(gather(x + 2, i3), gather(x + 2, j3));
+      const std::int32_t *const I = owner + k, *const J = partners + k;
+      __m256d dx = _mm256_sub_pd(gather(x, I, 3), gather(x, J, 3));
+      __m256d dy = _mm256_sub_pd(gather(x + 1, I, 3), gather(x + 1, J, 3));
+      __m256d dz = _mm256_sub_pd(gather(x + 2, I, 3), gather(x + 2, J, 3));
       if constexpr (Mode == ImageMode::fixed) {
         std::int32_t c4;
         std::memcpy(&c4, code + k, 4);
@@ -943,7 +944,7 @@ class Dem {
       }
       const __m256d r2 =
           _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-      const __m256d rs = _mm256_add_pd(gather(rad, iv), gather(rad, jv));
+      const __m256d rs = _mm256_add_pd(gather(rad, I, 1), gather(rad, J, 1));
       const int mask = _mm256_movemask_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_LT_OQ));
       std::memcpy(tile.touching + (k - k0), &pack.bytes[mask], 4);
       const __m256i p = _mm256_load_si256(reinterpret_cast<const __m256i*>(pack.pairs[mask]));
