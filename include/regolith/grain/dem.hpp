@@ -703,8 +703,8 @@ class Dem {
     static constexpr std::size_t cap = tile_entries + lanes::width;  // room to pad the last pack
     std::int32_t i[cap], j[cap], k[cap];
     double dx[cap], dy[cap], dz[cap], r2[cap];
-    // kernel results, SoA: force, n x F_t, history, overlap
-    double fx[cap], fy[cap], fz[cap], qx[cap], qy[cap], qz[cap], hx[cap], hy[cap], hz[cap], overlap[cap];
+    // kernel results, SoA: force, n x F_t, history
+    double fx[cap], fy[cap], fz[cap], qx[cap], qy[cap], qz[cap], hx[cap], hy[cap], hz[cap];
     std::uint8_t touching[tile_entries];                      // per entry of the tile, in entry order
     std::array<History, LaneContactLaw<Law> ? 1 : cap> hist;  // updated histories (laws without lanes)
   };
@@ -801,7 +801,6 @@ class Dem {
       lanes::store(tile.qz + c0, lc.nx * lc.fty - lc.ny * lc.ftx);
       lanes::store(tile.hx + c0, lc.hx), lanes::store(tile.hy + c0, lc.hy);
       lanes::store(tile.hz + c0, lc.hz);
-      lanes::store(tile.overlap + c0, lc.overlap);
     }
   }
 
@@ -834,7 +833,6 @@ class Dem {
       tile.fx[c] = cf.force[0], tile.fy[c] = cf.force[1], tile.fz[c] = cf.force[2];
       tile.qx[c] = q[0], tile.qy[c] = q[1], tile.qz[c] = q[2];
       tile.hist[c] = h;
-      tile.overlap[c] = cs.overlap;
     }
   }
 

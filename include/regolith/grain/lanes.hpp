@@ -46,9 +46,15 @@ using Mask = decltype(Lanes{} < Lanes{});  // lane-wise comparison result
 [[gnu::always_inline]] inline Lanes select(Mask m, Lanes a, Lanes b) noexcept { return m ? a : b; }
 /// True if the mask is set in any lane.
 [[gnu::always_inline]] inline bool any(Mask m) noexcept {
+#if defined(__AVX__)
+  return _mm256_movemask_pd(reinterpret_cast<__m256d>(m)) != 0;  // the lanes' sign bits
+#elif defined(__SSE2__)
+  return _mm_movemask_pd(reinterpret_cast<__m128d>(m)) != 0;
+#else
   long long r = 0;
   for (std::size_t l = 0; l < width; ++l) r |= m[l];
   return r != 0;
+#endif
 }
 #else
 inline constexpr std::size_t width = 1;
