@@ -768,26 +768,6 @@ class Dem {
         for (std::size_t l = 0; l < W; ++l) lanes::set_lane(r, l, a[stride * idx[l] + off]);
         return r;
       };
-      // the 3-vectors a[3 idx[l] .. 3 idx[l] + 2] of the lanes, as x, y and z packs
-      auto gather3 = [&](const double* a, const std::int32_t* idx, T(&out)[3]) {
-#if defined(__AVX2__)
-        if constexpr (W == 4) {
-          // four masked row loads (the fourth double is not read) and a 4x3 transpose
-          const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-          const __m256d r0 = _mm256_maskload_pd(a + 3 * idx[0], first3),
-                        r1 = _mm256_maskload_pd(a + 3 * idx[1], first3),
-                        r2 = _mm256_maskload_pd(a + 3 * idx[2], first3),
-                        r3 = _mm256_maskload_pd(a + 3 * idx[3], first3);
-          const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // x0 x1 z0 z1 | y0 y1 . .
-          const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-          out[0] = reinterpret_cast<T>(_mm256_permute2f128_pd(t0, t2, 0x20));
-          out[1] = reinterpret_cast<T>(_mm256_permute2f128_pd(t1, t3, 0x20));
-          out[2] = reinterpret_cast<T>(_mm256_permute2f128_pd(t0, t2, 0x31));
-          return;
-        }
-#endif
-        for (int d = 0; d < 3; ++d) out[d] = gather(a, idx, 3, d);
-      };
       const T r2 = lanes::load<T>(tile.r2 + c0);
       const T r = lanes::sqrt(r2);
       const T inv_r = 1.0 / r;
@@ -799,19 +779,15 @@ class Dem {
       const T rs = ri + rj;
       lc.overlap = rs - r;
       check_overlap(lc.overlap, ri, rj, frac, I, J, m - c0, fault);
-      T wi[3], wj[3], vi[3], vj[3];
-      gather3(w, I, wi), gather3(w, J, wj), gather3(v, I, vi), gather3(v, J, vj);
-      const T sx = ri * wi[0] + rj * wj[0];
-      const T sy = ri * wi[1] + rj * wj[1];
-      const T sz = ri * wi[2] + rj * wj[2];
-      lc.vx = (vi[0] - vj[0]) - (sy * lc.nz - sz * lc.ny);
-      lc.vy = (vi[1] - vj[1]) - (sz * lc.nx - sx * lc.nz);
-      lc.vz = (vi[2] - vj[2]) - (sx * lc.ny - sy * lc.nx);
+      const T sx = ri * gather(w, I, 3, 0) + rj * gather(w, J, 3, 0);
+      const T sy = ri * gather(w, I, 3, 1) + rj * gather(w, J, 3, 1);
+      const T sz = ri * gather(w, I, 3, 2) + rj * gather(w, J, 3, 2);
+      lc.vx = (gather(v, I, 3, 0) - gather(v, J, 3, 0)) - (sy * lc.nz - sz * lc.ny);
+      lc.vy = (gather(v, I, 3, 1) - gather(v, J, 3, 1)) - (sz * lc.nx - sx * lc.nz);
+      lc.vz = (gather(v, I, 3, 2) - gather(v, J, 3, 2)) - (sx * lc.ny - sy * lc.nx);
       lc.m_eff = gather(entry_mass, K, 1, 0);
       lc.r_eff = ri * rj / rs;
-      T h[3];
-      gather3(hist, K, h);
-      lc.hx = h[0], lc.hy = h[1], lc.hz = h[2];
+      lc.hx = gather(hist, K, 3, 0), lc.hy = gather(hist, K, 3, 1), lc.hz = gather(hist, K, 3, 2);
       if constexpr (W == 1) {
         law_.force_lanes(pair_params_[static_cast<std::size_t>(mat[I[0]]) * nm + static_cast<std::size_t>(mat[J[0]])],
                          lc, dt);
