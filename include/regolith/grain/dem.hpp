@@ -14,7 +14,10 @@
 //   C  gather of the cross-block reactions in fixed order, then integrator.after_force
 //      and the grain heating
 // so every sum is taken in an order fixed by the grain order alone: results are bitwise
-// identical for any thread count. Grains are sorted by cell (row order) at list builds
+// identical for any thread count. Within run(n), pass C of a step and pass A of the next
+// are one sweep (bitwise the same as single steps). The screen of pass B is AVX2 when the
+// compiler targets it (same IEEE operations as the scalar one), and takes each list
+// entry's periodic image as fixed at the list build. Grains are sorted by cell (row order) at list builds
 // (every sort_every-th): partners then lie a row or a layer of cells ahead, in streams a
 // hardware prefetcher follows (a Morton order kept 80% of the pairs inside a block but
 // scattered the rest, and was 30% slower at 256k grains).
