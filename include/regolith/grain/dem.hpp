@@ -1099,6 +1099,12 @@ class Dem {
     auto block = [&](Index blk, int t) {
       Tile& tile = tiles_[static_cast<std::size_t>(t)];
       OverlapFault& fault = faults[static_cast<std::size_t>(blk)];
+      // the set-up evaluation (Commit = false, once per run) takes the minimum image, valid
+      // for every geometry, so that it compiles one form of the block instead of three
+      if constexpr (!Commit) {
+        fault = force_block<Commit, ImageMode::dynamic>(blk, tile);
+        return;
+      }
       switch (image_mode_) {
         case ImageMode::none:
           fault = force_block<Commit, ImageMode::none>(blk, tile);
