@@ -322,9 +322,13 @@ class Dem {
 
   [[nodiscard]] double skin() const {
     if (settings_.skin > 0.0) return settings_.skin;
-    double r_max = 0.0;
-    for (Index i = 0; i < grains_.size(); ++i) r_max = std::max(r_max, grains_.radius(i));
+    const double r_max = max_radius();
     return r_max > 0.0 ? 0.2 * r_max : 1.0;
+  }
+
+  [[nodiscard]] double max_radius() const {
+    const double* r = grains_.radius_data();
+    return grains_.size() > 0 ? *std::max_element(r, r + grains_.size()) : 0.0;
   }
 
   [[nodiscard]] double critical_step_for(const std::vector<double>& mm, const std::vector<double>& rr) const {
@@ -554,10 +558,8 @@ class Dem {
     } else {
       const double s = skin();
       if (settings_.sort_every > 0 && rebuilds_ % settings_.sort_every == 0 && n > 1) {
-        double r_max = 0.0;
-        for (Index i = 0; i < n; ++i) r_max = std::max(r_max, grains_.radius(i));
         CellGrid grid;
-        grid.build(grains_, dom, 2.0 * r_max + s);
+        grid.build(grains_, dom, 2.0 * max_radius() + s);
         reorder(std::vector<Index>(grid.members().begin(), grid.members().end()));
       }
       VerletList fresh;
@@ -640,8 +642,7 @@ class Dem {
       image_mode_ = ImageMode::none;
       return;
     }
-    double r_max = 0.0;
-    for (Index i = 0; i < grains_.size(); ++i) r_max = std::max(r_max, grains_.radius(i));
+    const double r_max = max_radius();
     image_mode_ = ImageMode::fixed;
     for (int d = 0; d < 3; ++d)
       if (image.periodic[static_cast<std::size_t>(d)] &&
@@ -717,13 +718,6 @@ class Dem {
   // list entries stay inside their block (47% with 1024), and the 3600-grain thread test
   // still has four blocks.
   static Index block_size(Index n) noexcept { return std::clamp<Index>((n / 8 + 1023) / 1024 * 1024, 1024, 8192); }
-
-  // Byte l of eight flags read as one word (the flags are 0 or 1).
-  static bool active_was(std::uint64_t word, std::int32_t l) noexcept {
-    std::uint8_t b[8];
-    std::memcpy(b, &word, 8);
-    return b[l] != 0;
-  }
 
   // How pass B finds a pair's periodic image: no periodic axis; a shift per list entry
   // fixed at the build (a listed pair cannot change image before the next build when
@@ -1036,9 +1030,13 @@ class Dem {
           std::memcpy(&was, active + k, 8);
           std::memcpy(&now, tile.touching + (k - k0), 8);
           std::memcpy(active + k, &now, 8);
-          if ((was & ~now) != 0)
+          const std::uint64_t ended = was & ~now;  // flags are 0 or 1: byte l is 1 if entry k + l ended
+          if (ended != 0) {
+            std::uint8_t e[8];
+            std::memcpy(e, &ended, 8);
             for (std::int32_t l = 0; l < 8; ++l)
-              if (active_was(was, l) && tile.touching[k - k0 + l] == 0) end_contact(k + l);
+              if (e[l] != 0) end_contact(k + l);
+          }
         }
         for (; k < k1; ++k) {
           if (active[k] > tile.touching[k - k0]) end_contact(k);
