@@ -3,5 +3,6 @@
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/coupling/cell_exchange.hpp"
+#include "regolith/coupling/cell_source.hpp"
 #include "regolith/coupling/free_molecular.hpp"
 #include "regolith/coupling/two_phase_relaxation.hpp"
