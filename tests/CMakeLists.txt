@@ -11,8 +11,13 @@ foreach(layer core io gas grain coupling erosion ejecta scene)
     add_executable(test_${layer} ${layer_tests})
     target_include_directories(test_${layer} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
     target_link_libraries(test_${layer} PRIVATE regolith::regolith regolith_dev regolith_doctest_main doctest::doctest)
-    add_test(NAME ${layer} COMMAND test_${layer})
-    set_tests_properties(${layer} PROPERTIES LABELS "unit;${layer}" ENVIRONMENT "REGOLITH_QUIET=1")
+    # One ctest entry per source file (doctest's --source-file filter), so `ctest -j2` keeps
+    # both cores busy even in the build without OpenMP, and a failure names its file.
+    foreach(test_file ${layer_tests})
+      get_filename_component(stem ${test_file} NAME_WE)
+      add_test(NAME ${layer}.${stem} COMMAND test_${layer} --source-file=*/${layer}/${stem}.cpp)
+      set_tests_properties(${layer}.${stem} PROPERTIES LABELS "unit;${layer}" ENVIRONMENT "REGOLITH_QUIET=1")
+    endforeach()
   endif()
 endforeach()
 
