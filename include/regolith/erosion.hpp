@@ -6,3 +6,4 @@
 #include "regolith/erosion/apollo.hpp"
 #include "regolith/erosion/injector.hpp"
 #include "regolith/erosion/laws.hpp"
+#include "regolith/erosion/surface_loads.hpp"

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 #include <regolith/erosion.hpp>
+#include <regolith/gas.hpp>
 #include <vector>
 
 using namespace regolith;
@@ -186,4 +187,41 @@ TEST_CASE("erosion input is checked, naming the parameter") {
   const auto bad_sizes = [](Rng&) { return -1.0; };
   CHECK_THROWS_NAMING(Injector(GroundRings::uniform(0, 1, 1, 2), InjectorSettings{}, bad_sizes), invalid_argument,
                       "diameter sampler");
+}
+
+TEST_CASE("loads 10 cm above the ground of a uniform drifting gas: rho U^2/2, n k T and |U| exactly") {
+  using namespace regolith::gas;
+  // Exact-moment load: every cell's mass-weighted U and T_tr are the state's to round-off,
+  // so the probed loads are the closed forms, whatever the interpolation weights.
+  const Mixture mix(species("H2O"));
+  const AxisymmetricGrid grid(0.0, 1.0, 2.0, {5, 8});
+  const auto walls = BoxWalls(grid, Diffuse{}).wall(0, Side::upper, 200.0, Vec3::Zero(), 8);
+  Dsmc gas(grid, mix, Vhs(mix), LarsenBorgnakke(mix), DsmcSettings{1e-6, 1e15, 4}, walls);
+  const double n = 1e20, t = 300.0;
+  const Vec3 u(-400.0, 250.0, 0.0);  // toward the ground at x = 1, and radially outward
+  gas.load(GasState{.number_density = n, .temperature = t, .drift = u}, LoadOptions{.exact_moments = true});
+  const DsmcView view(gas);
+  const auto elements = walls.surface_elements();
+  const auto loads = loads_above(grid, view, elements, 0.10);
+  REQUIRE(loads.size() == 8);
+  double min_n = 1e300, max_n = 0;
+  for (std::uint32_t c = 0; c < gas.cell_count(); ++c) {
+    min_n = std::min(min_n, view.state(c).number_density);
+    max_n = std::max(max_n, view.state(c).number_density);
+  }
+  for (std::size_t i = 0; i < loads.size(); ++i) {
+    // density is drawn (Poisson per cell): the check divides it out with the cell's own n
+    CHECK(loads[i].gas_speed == rel(u.norm(), 1e-12));
+    CHECK(loads[i].shear / loads[i].static_pressure ==
+          rel(0.5 * mix[0].mass * u.squaredNorm() / (constants::boltzmann * t), 1e-12));
+    CHECK(loads[i].shear >= 0.5 * min_n * mix[0].mass * u.squaredNorm() * (1 - 1e-12));
+    CHECK(loads[i].shear <= 0.5 * max_n * mix[0].mass * u.squaredNorm() * (1 + 1e-12));
+  }
+  const GroundRings rings = rings_from_elements(elements);
+  CHECK(rings.ground == 1.0);
+  CHECK(rings.gas_side == -1.0);
+  REQUIRE(rings.edges.size() == 9);
+  CHECK(rings.edges.front() == 0.0);
+  CHECK(rings.edges.back() == rel(2.0, 1e-15));
+  for (std::size_t i = 0; i < rings.rings(); ++i) CHECK(rings.area(i) == rel(elements[i].area, 1e-12));
 }

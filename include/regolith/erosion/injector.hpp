@@ -104,16 +104,15 @@ template <DiameterSampler Sizes = Monodisperse>
 class Injector {
  public:
   Injector(GroundRings rings, InjectorSettings settings = {}, Sizes sizes = {})
-      : rings_(std::move(rings)), settings_(settings), sizes_(std::move(sizes)) {
-    rings_.validate();
-    settings_.validate();
-    const std::size_t n = rings_.rings();
-    held_.assign(n, 0.0);
-    eroded_.assign(n, 0.0);
-    released_mass_.assign(n, 0.0);
-    released_.assign(n, 0);
-    next_diameter_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) next_diameter_[i] = draw(i);
+      : rings_(validated(std::move(rings))),
+        settings_(validated(settings)),
+        sizes_(std::move(sizes)),
+        held_(rings_.rings(), 0.0),
+        eroded_(rings_.rings(), 0.0),
+        released_mass_(rings_.rings(), 0.0),
+        next_diameter_(rings_.rings(), 0.0),
+        released_(rings_.rings(), 0) {
+    for (std::size_t i = 0; i < rings_.rings(); ++i) next_diameter_[i] = draw(i);
   }
 
   /// Erodes every ring for dt [s] at its mass flux [kg/(m^2 s)] (one per ring, >= 0) and
@@ -163,6 +162,14 @@ class Injector {
   }
 
  private:
+  static GroundRings validated(GroundRings g) {
+    g.validate();
+    return g;
+  }
+  static InjectorSettings validated(const InjectorSettings& s) {
+    s.validate();
+    return s;
+  }
   static double sum(const std::vector<double>& v) noexcept {
     double s = 0.0;
     for (const double x : v) s += x;
