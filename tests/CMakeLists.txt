@@ -63,3 +63,15 @@ if(regolith_vtk_python)
                                      $<TARGET_FILE:vtk_samples> ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_files)
   set_tests_properties(vtk_readback PROPERTIES LABELS "io" SKIP_RETURN_CODE 77)
 endif()
+
+# The grain phase appended to gas cell fields (coupling/grain_phase.hpp), read back by VTK's
+# own reader with the same script: a Cartesian file and an axisymmetric one in the plume
+# example's layout.
+add_executable(grain_phase_vtk_samples coupling/grain_phase_vtk_samples.cpp)
+target_link_libraries(grain_phase_vtk_samples PRIVATE regolith::regolith regolith_dev)
+if(regolith_vtk_python)
+  add_test(NAME vtk_readback_grain_phase
+           COMMAND ${regolith_vtk_python} ${CMAKE_CURRENT_SOURCE_DIR}/io/vtk_readback.py
+                   $<TARGET_FILE:grain_phase_vtk_samples> ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_grain_phase)
+  set_tests_properties(vtk_readback_grain_phase PROPERTIES LABELS "io;coupling" SKIP_RETURN_CODE 77)
+endif()

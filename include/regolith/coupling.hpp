@@ -4,4 +4,5 @@
 #include "regolith/core.hpp"
 #include "regolith/coupling/cell_exchange.hpp"
 #include "regolith/coupling/free_molecular.hpp"
+#include "regolith/coupling/grain_phase.hpp"
 #include "regolith/coupling/two_phase_relaxation.hpp"
