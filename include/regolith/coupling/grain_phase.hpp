@@ -177,6 +177,11 @@ class GrainPhaseSampler {
     const double* mass = grains.mass_data();
     constexpr double sphere = 4.0 / 3.0 * std::numbers::pi;
     for (Index i = 0; i < n; ++i) {
+#if defined(__GNUC__)
+      // The cells come in the grains' order, not the cells': fetch a record ahead.
+      if (i + prefetch_distance < n && cell[i + prefetch_distance] != no_cell)
+        __builtin_prefetch(&batch_[cell[i + prefetch_distance]], 1);
+#endif
       const std::uint32_t c = cell[i];
       if (c == no_cell) continue;
       Sums& s = batch_[c];
@@ -333,7 +338,9 @@ class GrainPhaseSampler {
   }
 
  private:
-  struct Sums {
+  // One cache line per cell (the serial pass touches one cell record per grain, in the
+  // grains' order: a record straddling two lines cost a second miss).
+  struct alignas(64) Sums {
     double grains = 0, real = 0, volume = 0, mass = 0;
     double momentum[3] = {0, 0, 0};
     double heat = 0;  // sum W m T
@@ -343,6 +350,7 @@ class GrainPhaseSampler {
     }
   };
   static constexpr std::uint32_t no_cell = std::numeric_limits<std::uint32_t>::max();
+  static constexpr Index prefetch_distance = 16;
   static constexpr Index parallel_grains = 8192;  // below it the threads cost more than the lookups
 
   template <class V>
