@@ -110,6 +110,16 @@ TEST_CASE("known placements give the hand-computed counts, volume fractions, den
   CHECK(s.outside_total() == 20);
   CHECK(s.outside_real_per_sample() == 6.0);
 
+  // The Dem overload (anything with grains()) samples the same store.
+  struct OwnsGrains {
+    grain::Grains store;
+    [[nodiscard]] const grain::Grains& grains() const noexcept { return store; }
+  };
+  const OwnsGrains dem{g};
+  GrainPhaseSampler via_dem(view, 5);
+  for (int k = 0; k < 5; ++k) via_dem.sample(view, dem, w);
+  CHECK(same_fields(via_dem.mean(0), c0));
+
   // Eq. 3 of the reference: alpha = 0.1 % gives l/d = (pi / 0.006)^(1/3) = 8.06 (its text).
   CHECK(spacing_over_diameter(1e-3) == rel(std::cbrt(std::numbers::pi / 0.006), 1e-15));
   CHECK(std::round(100.0 * spacing_over_diameter(1e-3)) == 806.0);

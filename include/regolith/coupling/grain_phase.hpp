@@ -48,6 +48,7 @@
 
 #include <array>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <limits>
 #include <numbers>
@@ -266,6 +267,7 @@ class GrainPhaseSampler {
   /// grain_number_density, grain_mass_density, grain_velocity (vector), grain_temperature and
   /// each one's _err. VTK's reader stops at a NaN, so undefined values (U, T of an empty cell,
   /// errors from < 2 batches) are written as 0; grain_parcels and grain_batches mark them.
+  /// Needs a completed batch (as mean()).
   void append_vtk_fields(io::VtkFields& fields, const CellLayout& layout = {}) const {
     const std::vector<std::uint32_t> order = order_of(layout);
     for (const int k : layout.components) require_count("CellLayout component", k, 0, 2);
