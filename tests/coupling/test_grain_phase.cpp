@@ -377,6 +377,41 @@ TEST_CASE("grain-phase fields go into the gas CSV and VTK: read back as written,
   }
 }
 
+TEST_CASE("the per-cell CSV names the centre columns and velocity components of each grid kind") {
+  grain::Grains g;
+  g.add(grain_at(Vec3(0.3, 0.2, 0.1), Vec3(1, 2, 3), 1e-3, 200.0), solid_density);
+  const auto path = temp_file("kinds.csv").string();
+  {
+    const GridView<gas::CartesianGrid3> view{gas::CartesianGrid3(Vec3::Zero(), Vec3(0.4, 0.4, 0.4), {2, 2, 2})};
+    GrainPhaseSampler s(view, 1);
+    s.sample(view, g);
+    s.write_csv(path, view.grid);
+    const io::CsvTable t = io::read_csv(path);
+    REQUIRE(t.rows.size() == 8u);
+    const auto& row = t.rows[1];  // the grain's cell: i = 1, j = 1, k = 0 is cell 3; row 1 is empty
+    CHECK(row[t.column("x_m")] == view.grid.cell_center(1)[0]);
+    CHECK(row[t.column("z_m")] == view.grid.cell_center(1)[2]);
+    CHECK(t.rows[3][t.column("grain_u_z")] == 3.0);
+    CHECK(std::isnan(row[t.column("grain_u_x")]));
+    s.write_csv(path);  // no grid: cell index, cell-frame components 0, 1, 2
+    const io::CsvTable bare = io::read_csv(path);
+    CHECK(bare.header[1] == "grain_parcels");
+    CHECK(bare.rows[3][bare.column("grain_u_1")] == 2.0);
+  }
+  {
+    const GridView<gas::CartesianGrid2> view{gas::CartesianGrid2(Vec2::Zero(), Vec2(0.4, 0.4), {2, 2}, 0.5)};
+    GrainPhaseSampler s(view, 1);
+    s.sample(view, g);
+    s.write_csv(path, view.grid);
+    const io::CsvTable t = io::read_csv(path);
+    CHECK(t.header[2] == "y_m");
+    CHECK(t.header[3] == "grain_parcels");
+    // The planar cell (0.2 x 0.2 x depth 0.5 = 0.02 m^3) holds the grain: n = 1 / 0.02.
+    CHECK(t.rows[3][t.column("grain_number_density")] == rel(50.0, 1e-14));
+  }
+  std::filesystem::remove(path);
+}
+
 TEST_CASE("grain phase: bad input names the parameter, a broken grain names the grain, nothing is half-added") {
   const GridView<gas::CartesianGrid3> view{gas::CartesianGrid3(Vec3::Zero(), Vec3::Ones(), {2, 2, 2})};
   grain::Grains g;
