@@ -453,9 +453,9 @@ TEST_CASE("grain phase: bad input names the parameter, a broken grain names the 
   CHECK(same_fields(s.mean(0), before));
 }
 
-TEST_CASE("grain phase sampling is bitwise the same on 1 and 2 threads") {
+TEST_CASE("grain phase sampling is bitwise the same on 1, 2 and 3 threads") {
   // 20 000 grains (above the parallel threshold) in and around a plume-like axisymmetric grid,
-  // drifting between 30 samples in batches of 10; W varies per sample.
+  // drifting between 12 samples in batches of 4; W varies per sample.
   const gas::AxisymmetricGrid grid(0.0, 5.0, 6.0, {50, 60}, true);
   const GridView<gas::AxisymmetricGrid> view{grid};
   grain::Grains g;
@@ -470,20 +470,21 @@ TEST_CASE("grain phase sampling is bitwise the same on 1 and 2 threads") {
   const auto run = [&](int threads) {
     ScopedThreads t(threads);
     grain::Grains moving = g;
-    GrainPhaseSampler s(view, 10);
-    for (int k = 0; k < 30; ++k) {
+    GrainPhaseSampler s(view, 4);
+    for (int k = 0; k < 12; ++k) {
       for (Index i = 0; i < moving.size(); ++i) moving.set_position(i, moving.position(i) + 1e-3 * moving.velocity(i));
       s.sample(view, moving, 1.0 + 0.1 * k);
     }
     return s;
   };
-  const GrainPhaseSampler one = run(1), two = run(2);
+  const GrainPhaseSampler one = run(1), two = run(2), three = run(3);  // 3: uneven cuts of the cells
   REQUIRE(one.outside_total() > 0);
   CHECK(one.outside_total() == two.outside_total());
   CHECK(same_bits(one.outside_real_per_sample(), two.outside_real_per_sample()));
   int differing = 0;
   for (std::uint32_t c = 0; c < grid.cell_count(); ++c)
-    if (!same_fields(one.mean(c), two.mean(c)) || !same_fields(one.standard_error(c), two.standard_error(c)))
+    if (!same_fields(one.mean(c), two.mean(c)) || !same_fields(one.standard_error(c), two.standard_error(c)) ||
+        !same_fields(one.mean(c), three.mean(c)) || !same_fields(one.standard_error(c), three.standard_error(c)))
       ++differing;
   CHECK(differing == 0);
 }

@@ -46,6 +46,7 @@
 // velocity or temperature throws numerical_error (naming the grain) before anything is added.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <concepts>
@@ -147,16 +148,20 @@ class GrainPhaseSampler {
       cell_.resize(un);
       frame_velocity_.resize(3 * un);
     }
-    // Pass 1, parallel: each grain's cell and cell-frame velocity into its own slot. A
-    // non-finite coordinate makes x * 0 a NaN, so `bad` stays exactly 0 for a finite store.
+    // Pass 1, parallel: each grain's cell and cell-frame velocity into its own slot, and a
+    // coarse histogram of the cells (blocks of 2^shift cells) to share pass 2. A non-finite
+    // coordinate makes x * 0 a NaN, so `bad` stays exactly 0 for a finite store.
     const double* x = grains.x_data();
     const double* v = grains.v_data();
     std::uint32_t* cell = cell_.data();
     double* fv = frame_velocity_.data();
     long long outside = 0;
     double bad = 0.0;
+    long long hist[histogram_blocks] = {};
+    int shift = 0;
+    while (((cell_count() - 1) >> shift) >= static_cast<std::uint32_t>(histogram_blocks)) ++shift;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(static) reduction(+ : outside, bad) if (n > parallel_grains)
+#pragma omp parallel for schedule(static) reduction(+ : outside, bad, hist[:histogram_blocks]) if (n > parallel_grains)
 #endif
     for (Index i = 0; i < n; ++i) {
       const Vec3 p(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
@@ -165,6 +170,7 @@ class GrainPhaseSampler {
       const std::optional<std::uint32_t> c = view.cell_of(p);
       if (c) {
         cell[i] = *c;
+        ++hist[*c >> shift];
         const Vec3 w = view.to_cell_frame(p, u);
         fv[3 * i] = w[0], fv[3 * i + 1] = w[1], fv[3 * i + 2] = w[2];
       } else {
@@ -173,30 +179,28 @@ class GrainPhaseSampler {
       }
     }
     if (!(bad == 0.0)) fail_on_bad_grain(grains);
-    // Pass 2, serial in store order: the sums of each cell in the same order for any thread count.
-    const double* radius = grains.radius_data();
-    const double* mass = grains.mass_data();
-    constexpr double sphere = 4.0 / 3.0 * std::numbers::pi;
-    for (Index i = 0; i < n; ++i) {
-#if defined(__GNUC__)
-      // The cells come in the grains' order, not the cells': fetch a record ahead.
-      if (i + prefetch_distance < n && cell[i + prefetch_distance] != no_cell)
-        __builtin_prefetch(&batch_[cell[i + prefetch_distance]], 1);
-#endif
-      const std::uint32_t c = cell[i];
-      if (c == no_cell) continue;
-      Sums& s = batch_[c];
-      const double a = radius[i];
-      const double mw = parcel_weight * mass[i];
-      s.grains += 1.0;
-      s.real += parcel_weight;
-      s.volume += parcel_weight * sphere * a * a * a;
-      s.mass += mw;
-      s.momentum[0] += mw * fv[3 * i];
-      s.momentum[1] += mw * fv[3 * i + 1];
-      s.momentum[2] += mw * fv[3 * i + 2];
-      s.heat += mw * grains.temperature(i);
+    // Pass 2: each cell's sums over its grains in store order. A thread owns a range of cells
+    // (ranges cut at equal shares of the grains by the histogram) and scans every grain for
+    // its own, so each cell gets the same additions in the same order for any thread count
+    // and any cut: bitwise the serial result.
+    const long long inside = static_cast<long long>(n) - outside;
+#ifdef _OPENMP
+    if (n > parallel_grains && max_threads() > 1) {
+      std::vector<std::uint32_t> bounds;
+#pragma omp parallel
+      {
+#pragma omp single
+        bounds = owner_bounds(hist, shift, inside, omp_get_num_threads());
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        add_grains(grains, parcel_weight, bounds[t], bounds[t + 1]);
+      }
+    } else {
+      add_grains(grains, parcel_weight, 0, cell_count());
     }
+#else
+    (void)inside;
+    add_grains(grains, parcel_weight, 0, cell_count());
+#endif
     last_outside_ = outside;
     outside_total_ += outside;
     outside_real_ += parcel_weight * static_cast<double>(outside);
@@ -353,6 +357,7 @@ class GrainPhaseSampler {
   };
   static constexpr std::uint32_t no_cell = std::numeric_limits<std::uint32_t>::max();
   static constexpr Index prefetch_distance = 16;
+  static constexpr int histogram_blocks = 256;
   static constexpr Index parallel_grains = 8192;  // below it the threads cost more than the lookups
 
   template <class V>
@@ -360,6 +365,52 @@ class GrainPhaseSampler {
     std::vector<double> v(view.cell_count());
     for (std::uint32_t c = 0; c < view.cell_count(); ++c) v[c] = static_cast<gas::CellState>(view.state(c)).volume;
     return v;
+  }
+  /// Adds the grains of cells [lo, hi) (pass-1 slots) to the open batch, in store order.
+  void add_grains(const grain::Grains& grains, double w, std::uint32_t lo, std::uint32_t hi) noexcept {
+    const Index n = grains.size();
+    const std::uint32_t* cell = cell_.data();
+    const double* fv = frame_velocity_.data();
+    const double* radius = grains.radius_data();
+    const double* mass = grains.mass_data();
+    const std::uint32_t width = hi - lo;  // c - lo >= width (unsigned) for c outside [lo, hi) and no_cell
+    constexpr double sphere = 4.0 / 3.0 * std::numbers::pi;
+    for (Index i = 0; i < n; ++i) {
+#if defined(__GNUC__)
+      // The cells come in the grains' order, not the cells': fetch a record ahead.
+      if (i + prefetch_distance < n && cell[i + prefetch_distance] - lo < width)
+        __builtin_prefetch(&batch_[cell[i + prefetch_distance]], 1);
+#endif
+      const std::uint32_t c = cell[i];
+      if (c - lo >= width) continue;
+      Sums& s = batch_[c];
+      const double a = radius[i];
+      const double mw = w * mass[i];
+      s.grains += 1.0;
+      s.real += w;
+      s.volume += w * sphere * a * a * a;
+      s.mass += mw;
+      s.momentum[0] += mw * fv[3 * i];
+      s.momentum[1] += mw * fv[3 * i + 1];
+      s.momentum[2] += mw * fv[3 * i + 2];
+      s.heat += mw * grains.temperature(i);
+    }
+  }
+  /// Cell ranges [b_t, b_t+1) of `threads` owners holding about equal shares of the grains
+  /// (whole histogram blocks of 2^shift cells).
+  std::vector<std::uint32_t> owner_bounds(const long long* hist, int shift, long long inside, int threads) const {
+    std::vector<std::uint32_t> b(static_cast<std::size_t>(threads) + 1, cell_count());
+    b[0] = 0;
+    long long below = 0;  // grains in the blocks before `block`
+    int t = 1;
+    for (int block = 0; block < histogram_blocks && t < threads; ++block) {
+      while (t < threads && below * threads >= inside * t) {
+        b[static_cast<std::size_t>(t)] = std::min(cell_count(), static_cast<std::uint32_t>(block) << shift);
+        ++t;
+      }
+      below += hist[block];
+    }
+    return b;
   }
   static GrainPhaseFields fields_of(const Sums& s, double samples, double volume) noexcept {
     GrainPhaseFields f;
