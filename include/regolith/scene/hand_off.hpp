@@ -31,11 +31,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "regolith/core/eigen.hpp"
@@ -65,6 +68,14 @@ struct DepartingGrain {
 struct PlumeFrame {
   double ground = 0.0;  ///< [m]
 };
+
+namespace detail {
+// require_count out of line: inlined into the settings' validate(), GCC 12 reports a false
+// -Wrestrict in its message's string concatenation.
+[[gnu::noinline]] inline void check_count(std::string_view name, long long value, long long lo, long long hi) {
+  require_count(name, value, lo, hi);
+}
+}  // namespace detail
 
 /// A departing grain seen from the sphere: the plume frame's flat ground is laid onto the sphere
 /// r = r_m preserving ground distance from the axis and height above the ground, and velocity
@@ -186,10 +197,10 @@ struct DepositionBins {
   void validate() const {
     require_positive("deposition distance_min [m]", distance_min);
     require_ordered("deposition distance_min [m]", distance_min, "deposition distance_max [m]", distance_max);
-    require_count("deposition distance_bins", distance_bins, 1, 1 << 16);
-    require_count("deposition sectors", sectors, 1, 1 << 12);
+    detail::check_count("deposition distance_bins", distance_bins, 1, 1 << 16);
+    detail::check_count("deposition sectors", sectors, 1, 1 << 12);
     require(diameter_edges.size() >= 2, "deposition diameter_edges needs at least 2 edges (one bin)");
-    require_count("deposition diameter bins", static_cast<long long>(diameter_edges.size()) - 1, 1, 1 << 12);
+    detail::check_count("deposition diameter bins", static_cast<long long>(diameter_edges.size()) - 1, 1, 1 << 12);
     require_non_negative("deposition diameter_edges[0] [m]", diameter_edges[0]);
     for (std::size_t i = 1; i < diameter_edges.size(); ++i)
       require_ordered("deposition diameter_edges[" + std::to_string(i - 1) + "]", diameter_edges[i - 1],
@@ -218,10 +229,8 @@ class DepositionMap {
   [[nodiscard]] int size_bins() const noexcept { return static_cast<int>(bins_.diameter_edges.size()) - 1; }
   /// Edge i in [0, distance_bins] [m] (log-spaced; the ends are the given ones exactly).
   [[nodiscard]] double distance_edge(int i) const {
-    require_count("distance edge index", i, 0, bins_.distance_bins);
-    if (i == 0) return bins_.distance_min;
-    if (i == bins_.distance_bins) return bins_.distance_max;
-    return std::exp(log_min_ + i * log_step_);
+    detail::check_count("distance edge index", i, 0, bins_.distance_bins);
+    return edge(i);
   }
   /// Ground area [m^2] of annulus `ring` in one sector, on the sphere:
   /// 2 pi r_m^2 (cos(r0/r_m) - cos(r1/r_m)) / sectors = 4 pi r_m^2 sin((r1-r0)/2r_m) sin((r1+r0)/2r_m) / sectors.
@@ -257,11 +266,11 @@ class DepositionMap {
     int ring = static_cast<int>((std::log(distance) - log_min_) / log_step_);
     ring = std::clamp(ring, 0, bins_.distance_bins - 1);
     // The log can put a point a hair across an edge: compare with the edges themselves.
-    while (ring > 0 && distance < distance_edge(ring)) --ring;
-    while (ring + 1 < bins_.distance_bins && distance >= distance_edge(ring + 1)) ++ring;
+    while (ring > 0 && distance < edge(ring)) --ring;
+    while (ring + 1 < bins_.distance_bins && distance >= edge(ring + 1)) ++ring;
     const double b = ejecta::detail::wrap_2pi(bearing);
     const int sector = std::min(bins_.sectors - 1, static_cast<int>(b / (2.0 * std::numbers::pi) * bins_.sectors));
-    const std::size_t k = index(sector, size, ring);
+    const std::size_t k = slot(sector, size, ring);  // in range by construction
     mass_[k] += kg;
     grains_[k] += real;
   }
@@ -310,8 +319,8 @@ class DepositionMap {
         "set title 'deposition of the spray (azimuthal average)'\nset key outside right\nset output '" +
         png + "'\nplot ";
     for (int d = 0; d <= size_bins(); ++d) {
-      const std::string label = d < size_bins() ? "d " + detail::format_value(bins_.diameter_edges[d]) + "-" +
-                                                      detail::format_value(bins_.diameter_edges[d + 1]) + " m"
+      const std::string label = d < size_bins() ? "d " + regolith::detail::format_value(bins_.diameter_edges[d]) + "-" +
+                                                      regolith::detail::format_value(bins_.diameter_edges[d + 1]) + " m"
                                                 : std::string("all sizes");
       s += (d ? ", '" : "'") + profile_csv + "' every ::1 using 3:($" + std::to_string(5 + d) + ">0?$" +
            std::to_string(5 + d) + ":1/0) with linespoints title '" + label + "'";
@@ -322,10 +331,18 @@ class DepositionMap {
 
  private:
   [[nodiscard]] std::size_t index(int sector, int size, int ring) const {
-    require_count("deposition sector", sector, 0, bins_.sectors - 1);
-    require_count("deposition diameter bin", size, 0, size_bins() - 1);
-    require_count("deposition annulus", ring, 0, bins_.distance_bins - 1);
+    detail::check_count("deposition sector", sector, 0, bins_.sectors - 1);
+    detail::check_count("deposition diameter bin", size, 0, size_bins() - 1);
+    detail::check_count("deposition annulus", ring, 0, bins_.distance_bins - 1);
+    return slot(sector, size, ring);
+  }
+  [[nodiscard]] std::size_t slot(int sector, int size, int ring) const noexcept {
     return (static_cast<std::size_t>(sector) * size_bins() + size) * bins_.distance_bins + ring;
+  }
+  [[nodiscard]] double edge(int i) const noexcept {
+    if (i == 0) return bins_.distance_min;
+    if (i == bins_.distance_bins) return bins_.distance_max;
+    return std::exp(log_min_ + i * log_step_);
   }
   DepositionBins bins_;
   ejecta::Body body_;
@@ -365,10 +382,10 @@ struct AssetPlacement {
     require_greater("asset distance from the lander axis [m]", distance, cylinder.radius);
     require(distance + cylinder.radius < 0.5 * std::numbers::pi * b.radius,
             "asset distance + radius must be below a quarter of the body's circumference");
-    require_count("asset bearing_samples", bearing_samples, 1, 1 << 16);
+    detail::check_count("asset bearing_samples", bearing_samples, 1, 1 << 16);
     require_positive("asset speed_max [m/s]", speed_max);
-    require_count("asset speed_bins", speed_bins, 1, 1 << 16);
-    require_count("asset angle_bins", angle_bins, 1, 1 << 16);
+    detail::check_count("asset speed_bins", speed_bins, 1, 1 << 16);
+    detail::check_count("asset angle_bins", angle_bins, 1, 1 << 16);
   }
 };
 
@@ -530,21 +547,20 @@ class BallisticHandOff {
     for (const auto& g : grains) validate(g);
     std::vector<Outcome> out(grains.size());
     const long long n = static_cast<long long>(grains.size());
-    bool failed = false;
-    std::string message;
+    std::exception_ptr error;
+    std::mutex error_mutex;
+#ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic, 256)
+#endif
     for (long long i = 0; i < n; ++i) {
       try {
         out[i] = follow_valid(grains[i]);
-      } catch (const std::exception& e) {
-#pragma omp critical(regolith_hand_off_error)
-        if (!failed) {
-          failed = true;
-          message = e.what();
-        }
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
       }
     }
-    if (failed) throw numerical_error(message);
+    if (error) std::rethrow_exception(error);  // nothing accumulated
     for (long long i = 0; i < n; ++i) accumulate(grains[i], out[i]);
     return out;
   }
@@ -594,8 +610,8 @@ class BallisticHandOff {
     Landing L{rm * std::atan2(rho, land.z()), bearing_of(land), launch->time + *flight, launch->speed, launch->zenith};
     if (!std::isfinite(L.distance) || !std::isfinite(L.bearing) || !std::isfinite(L.time))
       throw numerical_error("regolith: hand-off of grain " + std::to_string(g.id) +
-                            " gave a non-finite landing (distance " + detail::format_value(L.distance) + " m, time " +
-                            detail::format_value(L.time) + " s)");
+                            " gave a non-finite landing (distance " + regolith::detail::format_value(L.distance) +
+                            " m, time " + regolith::detail::format_value(L.time) + " s)");
     o.fate = Fate::landed;
     o.landing = L;
     if (s_.asset) strike(o, Flight{*launch, ground, heading, *range});
