@@ -196,6 +196,10 @@ TEST_CASE("hand-off: a ring of known ranges lands in its annuli with mass / annu
   double csv_mass = 0.0;
   for (const auto& row : t.rows) csv_mass += row[t.column("mass_kg")];
   CHECK(csv_mass == rel(landed, 1e-14));
+  // The PNG through gnuplot where it is installed (the script is written either way).
+  const bool plotted = map.plot_profile(dir + "/profile.csv", dir + "/profile.png");
+  CHECK(std::filesystem::exists(dir + "/profile.png.gp"));
+  if (plotted) CHECK(std::filesystem::file_size(dir + "/profile.png") > 0);
   const auto p = regolith::io::read_csv(dir + "/profile.csv");
   REQUIRE(p.rows.size() == 40);
   double ring17 = 0.0;
