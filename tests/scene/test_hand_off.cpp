@@ -67,10 +67,13 @@ TEST_CASE("hand-off: a ground launch lands at the flat-ground range with eq. 4.4
       INFO("v = " << v << " theta = " << theta);
       CHECK(o.landing->distance / flat - 1.0 == rel(eps, 1e-3));
       CHECK(std::abs(o.landing->distance / flat - 1.0 - eps) < 10.0 * eps * eps + 1e-12);
-      // Flight time 2 v sin(theta) / g, corrected by O(v^2 / (g r_m)) (gravity falls off with height
-      // and turns with the ground): |T / T_flat - 1| <= 2 v^2 / (g r_m).
-      const double t_flat = 2.0 * v * std::sin(theta) / g_moon;
-      CHECK(std::abs(o.landing->time / t_flat - 1.0) <= 2.0 * v * v / (g_moon * rm));
+      // Flight time 2 v sin(theta) / g times 1 + eps_T: to first order gravity weakens with height,
+      // g (1 - 2 z / r_m), which lengthens the flight by (2/3) v_z^2 / (g r_m) (the mean height of the
+      // arc is 2/3 of the apex), and the horizontal motion over the curved ground adds the centrifugal
+      // v_h^2 / r_m, i.e. v_h^2 / (g r_m): eps_T = (v^2 / (g r_m)) (cos^2 theta + (2/3) sin^2 theta).
+      const double t_flat = 2.0 * v * std::sin(theta) / g_moon, nu = v * v / (g_moon * rm);
+      const double eps_t = nu * (std::cos(theta) * std::cos(theta) + 2.0 / 3.0 * std::sin(theta) * std::sin(theta));
+      CHECK(std::abs(o.landing->time / t_flat - 1.0 - eps_t) < 10.0 * nu * nu + 1e-11);
       CHECK(o.landing->speed == rel(v, 1e-12));                // energy: lands at v
       CHECK(o.landing->zenith == rel(pi / 2 - theta, 1e-12));  // mirror symmetry
       CHECK(o.landing->bearing == rel(pi / 2, 1e-12));         // +y = east
@@ -90,11 +93,18 @@ TEST_CASE("hand-off: a horizontal departure at height h falls in sqrt(2h/g) over
       const auto o = h.follow(g);
       REQUIRE(o.fate == sc::Fate::landed);
       const double t_fall = std::sqrt(2.0 * height / g_moon);
-      // Corrections of relative order h / r_m and v^2 / (g r_m) (the curvature of ground and field).
+      // First-order corrections (as in the ground launch): from z'' = -g + (2g/r_m) z + v^2/r_m,
+      // dz(T) = int (T - t) [(2g/r_m) z + v^2/r_m] dt = (5/6)(h/r_m) g T^2 + v^2 T^2 / (2 r_m), so
+      // eps_T = (5/6) h/r_m + v^2/(2 g r_m); the ground distance r_m int L/r^2 dt with L = (r_m + h) v
+      // and the mean height 2h/3 adds h/r_m - (4/3) h/r_m: eps_D = h/(2 r_m) + v^2/(2 g r_m).
+      const double eps_t = 5.0 / 6.0 * height / rm + v * v / (2.0 * g_moon * rm);
+      const double eps_d = 0.5 * height / rm + v * v / (2.0 * g_moon * rm);
       const double eps = height / rm + v * v / (g_moon * rm);
       INFO("h = " << height << " v = " << v);
-      CHECK(std::abs((o.landing->time - t0) / t_fall - 1.0) <= 10.0 * eps);
-      CHECK(std::abs((o.landing->distance - r0) / (v * t_fall) - 1.0) <= 10.0 * eps);
+      // Residual O(eps^2), plus ~1e-8 from the ejecta layer's closed forms at the apex (a horizontal
+      // state is at its orbit's apex, where the height's root in distance is double: sqrt(ulp)).
+      CHECK(std::abs((o.landing->time - t0) / t_fall - 1.0 - eps_t) <= 10.0 * eps * eps + 1e-7);
+      CHECK(std::abs((o.landing->distance - r0) / (v * t_fall) - 1.0 - eps_d) <= 10.0 * eps * eps + 1e-7);
       // +z is 90 degrees left of +y (east): north.
       CHECK(std::abs(std::remainder(o.landing->bearing, 2.0 * pi)) < 1e-12);
       // Impact speed from energy: v^2 + 2 g h (to the same order).

@@ -410,7 +410,7 @@ class AssetSpray {
     mass_[f] += kg;
     grains_[f] += real;
     speed_sum_[f] += real * h.speed;
-    const int si = std::min(p_.speed_bins, static_cast<int>(h.speed / p_.speed_max * p_.speed_bins));
+    const int si = static_cast<int>(std::min<double>(p_.speed_bins, h.speed / p_.speed_max * p_.speed_bins));
     speed_grains_[f][si] += real;
     speed_mass_[f][si] += kg;
     const double u = (h.impact_angle + 0.5 * std::numbers::pi) / std::numbers::pi;
