@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <regolith/core/parallel.hpp>
 #include <regolith/core/random.hpp>
@@ -394,6 +395,12 @@ TEST_CASE("hand-off: bad input is named") {
   g = ok;
   g.velocity.y() = std::nan("");
   CHECK_THROWS_NAMING(h.follow(g), regolith::invalid_argument, "velocity");
+  auto gp = ok;
+  gp.position.x() = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_NAMING(h.follow(gp), regolith::invalid_argument, "position");
+  gp = ok;
+  gp.time = std::nan("");
+  CHECK_THROWS_NAMING(h.follow(gp), regolith::invalid_argument, "time");
   std::vector<sc::DepartingGrain> batch{ok, g};
   CHECK_THROWS_NAMING(h.add(batch), regolith::invalid_argument, "velocity");
   CHECK(h.ledger().departed.simulated == 0);  // validated before anything is added

@@ -80,7 +80,7 @@ namespace detail {
 /// A departing grain seen from the sphere: the plume frame's flat ground is laid onto the sphere
 /// r = r_m preserving ground distance from the axis and height above the ground, and velocity
 /// components relative to the local vertical (the DEM domain's tens of metres bend by (r/r_m)^2 ~
-/// 1e-10, nothing; but a grain on the flat ground must be ON the sphere, not r^2 / 2 r_m above it as
+/// 1e-9, nothing; but a grain on the flat ground must be ON the sphere, not r^2 / 2 r_m above it as
 /// the tangent plane would put it).
 struct SurfacePoint {
   double distance;  ///< ground distance of the footprint from the axis, hypot(y, z) [m]
@@ -109,7 +109,9 @@ inline void validate(const DepartingGrain& g) {
   }
   require_finite("departing grain time", g.time);
   require_positive("departing grain diameter [m]", g.diameter);
+  require_finite("departing grain diameter [m]", g.diameter);
   require_positive("departing grain mass [kg]", g.mass);
+  require_finite("departing grain mass [kg]", g.mass);
   require_positive("departing grain weight W", g.weight);
   require_finite("departing grain weight W", g.weight);
 }
