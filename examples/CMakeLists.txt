@@ -35,3 +35,14 @@ if(REGOLITH_BUILD_TESTS AND regolith_vtk_python)
                                                         ENVIRONMENT "REGOLITH_QUIET=1")
   endforeach()
 endif()
+
+# The zero-dimensional gas-grain verification (reference section II D, issue 14) in its quick
+# configuration (500 molecules, dt 1e-7 s, 0-20 ms, ~10 s): the example exits non-zero when a
+# grain or gas velocity component or temperature leaves the ODE reference by more than 2 % of
+# its total change at any output time.
+if(REGOLITH_BUILD_TESTS)
+  add_test(NAME example_gas_grain_relaxation
+           COMMAND gas_grain_relaxation --quick --out ${CMAKE_CURRENT_BINARY_DIR}/gas_grain_relaxation_quick)
+  set_tests_properties(example_gas_grain_relaxation PROPERTIES LABELS "coupling;examples"
+                                                              ENVIRONMENT "REGOLITH_QUIET=1")
+endif()

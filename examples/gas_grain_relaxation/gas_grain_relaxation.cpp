@@ -1,0 +1,316 @@
+// The zero-dimensional verification of the two-way gas-grain coupling
+// (plume-surface-dsmc-dem.txt, section II D, Fig. 4; PHYSICS-NOTES B): one 1 um grain in a
+// periodic 10 um box of N2, gas at 2000 m/s and 1000 K, grain at (500, 500) m/s and 200 K,
+// relaxing towards a common velocity and temperature through the free-molecular drag and
+// heat of eqs. 18-22 (as corrected in PHYSICS-NOTES A). The gas is a live DSMC (10 000
+// simulated molecules, NTC collisions, Larsen-Borgnakke rotation, vibration frozen), the
+// grain a live DEM grain; each DSMC step kicks the grain with the drag and heat of the cell's
+// instantaneous moments and gives the gas the exact back-reaction (coupling/cell_source.hpp,
+// reference eqs. 8-13). The histories are compared with the two-phase ODEs (eqs. 14-17)
+// integrated by Boost.Odeint (coupling/two_phase_relaxation.hpp).
+//
+// Writes gas_grain_relaxation.csv (DSMC and ODE columns), gas_grain_relaxation.png (gnuplot)
+// and prints the largest deviation of each quantity as a percentage of its total change.
+// Exit code 0 when every quantity stays within 2 % of its change at every output time, 1
+// when not (the ctest entry runs --quick), 2 on bad arguments.
+//
+//   gas_grain_relaxation            the reference parameters (1e7 steps of 2e-9 s: long)
+//   gas_grain_relaxation --quick    500 molecules, dt 1e-7 s, to 20 ms (seconds)
+//   options: --molecules N --dt s --end s --every s --seed n --out prefix
+//
+// The gas temperature compared with the ODE is the overall one, (3 T_tr + zeta T_rot)/(3 +
+// zeta): the ODE's energy equation carries c_v = (3 + zeta)/2 k/m with zeta = 2, and the
+// collisions conserve translational + rotational energy exactly, so this temperature
+// changes only by the exchange with the grain. The translational temperature (what the
+// grain's drag and heat read) fluctuates about it by sqrt(4/(15 N)) relatively; it is
+// written too (gas_T_tr, gas_T_rot) and its measured scatter printed.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <regolith/coupling.hpp>
+#include <regolith/gas.hpp>
+#include <regolith/grain.hpp>
+#include <regolith/io.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace regolith;
+
+struct Options {
+  long long molecules = 10000;
+  double dt = 2e-9;     // s
+  double end = 20e-3;   // s
+  double every = 1e-4;  // s between output rows
+  std::uint64_t seed = 2026;
+  std::string out = "gas_grain_relaxation";
+  bool quick = false;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string k = argv[i];
+    if (k == "--quick") {
+      o.quick = true;
+      o.molecules = 500;
+      o.dt = 1e-7;
+      continue;
+    }
+    if (i + 1 >= argc) throw invalid_argument("option " + k + " needs a value");
+    const char* v = argv[++i];
+    if (k == "--molecules")
+      o.molecules = std::atoll(v);
+    else if (k == "--dt")
+      o.dt = std::atof(v);
+    else if (k == "--end")
+      o.end = std::atof(v);
+    else if (k == "--every")
+      o.every = std::atof(v);
+    else if (k == "--seed")
+      o.seed = std::strtoull(v, nullptr, 10);
+    else if (k == "--out")
+      o.out = v;
+    else
+      throw invalid_argument("unknown option " + k + " (known: --quick --molecules --dt --end --every --seed --out)");
+  }
+  require_in_range("--molecules", static_cast<double>(o.molecules), 2.0, 1e8);
+  require_positive("--dt [s]", o.dt);
+  require_positive("--end [s]", o.end);
+  require_positive("--every [s]", o.every);
+  return o;
+}
+
+struct Row {
+  double time, grain_vx, grain_vy, grain_t, gas_ux, gas_uy, gas_t, gas_t_tr, gas_t_rot;
+};
+
+int run(const Options& opt) {
+  using namespace regolith::gas;
+  namespace cp = regolith::coupling;
+  const double kb = constants::boltzmann;
+  // One cell of at most 1e4 molecules leaves nothing to share among threads, and the
+  // exchange opens a parallel region every step: one thread is faster (much faster on a
+  // loaded machine, where woken threads wait for a core). Results do not depend on it.
+  const ScopedThreads one_thread(1);
+
+  // ---- the case (reference section II D) ----
+  const Species n2 = species("N2");  // Bird's table: 46.5e-27 kg, d_ref 4.17e-10 m, omega 0.74
+  const double length = 10e-6, volume = length * length * length;    // periodic box [m], [m^3]
+  const double n_gas = 8e21, n_grain = 1e10;                         // [1/m^3]
+  const double t_gas = 1000.0, t_grain = 200.0;                      // [K]
+  const Vec3 u_gas(2000.0, 0.0, 0.0), v_grain(500.0, 500.0, 0.0);    // [m/s]
+  const double radius = 0.5e-6, grain_mass = 9.95e-16, c_p = 840.0;  // [m], [kg], [J/(kg K)]
+  const double zeta = n2.rotational_dof;                             // rotation excited, vibration frozen
+  const double parcel = n_grain * volume;  // real grains the one simulated grain stands for (1e-5)
+
+  // ---- gas: one periodic cell (the box is 1/15 of a mean free path across) ----
+  const Mixture gas(n2);
+  CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(length), {1, 1, 1});
+  const double weight = n_gas * volume / static_cast<double>(opt.molecules);
+  Dsmc sim(grid, gas, Vhs(gas), LarsenBorgnakke(gas, /*vibration=*/false), DsmcSettings{opt.dt, weight, opt.seed},
+           BoxBoundary::all(grid, Face::periodic));
+  sim.load(GasState{.number_density = n_gas, .temperature = t_gas, .drift = u_gas}, LoadOptions{.exact_moments = true});
+  {  // exact start for rotation too: scale the sampled rotational energies to T_rot = t_gas
+    auto& st = sim.store();
+    double e_rot = 0;
+    for (Index i = 0; i < st.size(); ++i) e_rot += st.rotational_energy_of(i);
+    const double scale = 0.5 * zeta * static_cast<double>(st.size()) * kb * t_gas / e_rot;
+    for (Index i = 0; i < st.size(); ++i) *st.rotational_energy(i) *= scale;
+  }
+  const double molecules = static_cast<double>(sim.store().size());
+
+  // ---- grain: one DEM grain, no contacts, in the same periodic box ----
+  grain::Material material;
+  material.density = grain_mass / (4.0 / 3.0 * std::numbers::pi * radius * radius * radius);
+  material.specific_heat = c_p;
+  grain::DemSettings dem_settings;
+  dem_settings.time_step = opt.dt;
+  dem_settings.domain = grain::Domain{Vec3::Zero(), Vec3::Constant(length), {true, true, true}};
+  grain::Dem<grain::NoContact> dem({material}, dem_settings);
+  dem.insert(grain::GrainInit{
+      .position = Vec3::Constant(0.5 * length), .velocity = v_grain, .radius = radius, .temperature = t_grain});
+  const double m_p = dem.grains().mass(0);
+
+  // ---- the coupled step: after the collisions, kick the grain and give the gas the
+  // exact back-reaction of that kick (impulse and energy, parcel weight included) ----
+  const DsmcView view(sim);
+  std::vector<cp::CellSource> sources(sim.cell_count());
+  auto exchange = [&](auto& g, double h) {
+    const CellState s = view.state(0);
+    const Vec3 vp = dem.grains().velocity(0);
+    const auto ex =
+        cp::sphere_exchange(cp::FreeMolecularSphere{},
+                            cp::LocalGas{s.number_density, s.temperature, s.molecular_mass, s.velocity, s.internal_dof},
+                            cp::SphereState{radius, vp, dem.grains().temperature(0)});
+    const Vec3 impulse = ex.force * h;     // per real grain [N s]
+    const double heat = ex.heat_rate * h;  // [J]
+    sources[0].add_kick(impulse, vp, m_p, heat, parcel);
+    dem.kick(std::span<const Vec3>(&impulse, 1), std::span<const double>(&heat, 1));
+    cp::apply_cell_sources(g, std::span<cp::CellSource>(sources));
+  };
+
+  auto sample = [&]() {
+    const CellMoments m = sim.cell_moments(0);
+    const CellState s = view.state(0);
+    const double t_rot = 2.0 * m.e_rot / (zeta * m.count * kb);
+    return Row{sim.time(),
+               dem.grains().velocity(0).x(),
+               dem.grains().velocity(0).y(),
+               dem.grains().temperature(0),
+               s.velocity.x(),
+               s.velocity.y(),
+               (3.0 * s.temperature + zeta * t_rot) / (3.0 + zeta),
+               s.temperature,
+               t_rot};
+  };
+
+  // ---- the ODE reference at the output times (cheap: computed first, so that the CSV
+  // can be written row by row as the long run goes) ----
+  const auto steps_per_row = std::max<long long>(1, std::llround(opt.every / opt.dt));
+  const long long rows = std::max<long long>(1, std::llround(opt.end / (opt.dt * static_cast<double>(steps_per_row))));
+  const long long steps = rows * steps_per_row;
+  const cp::TwoPhaseCell cell{.gas_number_density = n_gas,
+                              .molecular_mass = n2.mass,
+                              .internal_dof = zeta,
+                              .grain_number_density = n_grain,
+                              .grain_radius = radius,
+                              .grain_mass = grain_mass,
+                              .grain_specific_heat = c_p};
+  const cp::TwoPhaseState start{.time = 0.0,
+                                .gas_velocity = u_gas,
+                                .gas_temperature = t_gas,
+                                .grain_velocity = v_grain,
+                                .grain_temperature = t_grain};
+  std::vector<double> times;
+  for (long long r = 1; r <= rows; ++r) times.push_back(static_cast<double>(r * steps_per_row) * opt.dt);
+  std::vector<cp::TwoPhaseState> ode = cp::relax_two_phase(cell, start, times);
+  ode.insert(ode.begin(), start);
+
+  // ---- run, each row written (and flushed) as it is reached ----
+  const std::string csv_path = opt.out + ".csv";
+  std::FILE* csv = std::fopen(csv_path.c_str(), "w");
+  if (csv == nullptr) throw invalid_argument("cannot open '" + csv_path + "' for writing");
+  std::fprintf(csv,
+               "time,grain_vx,grain_vy,grain_T,gas_ux,gas_uy,gas_T,ode_grain_vx,ode_grain_vy,ode_grain_T,ode_gas_ux,"
+               "ode_gas_uy,ode_gas_T,gas_T_tr,gas_T_rot\n");
+  std::vector<Row> dsmc;
+  dsmc.reserve(static_cast<std::size_t>(rows + 1));
+  auto record = [&]() {
+    dsmc.push_back(sample());
+    const Row& d = dsmc.back();
+    const cp::TwoPhaseState& o = ode[dsmc.size() - 1];
+    std::fprintf(csv, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                 d.time, d.grain_vx, d.grain_vy, d.grain_t, d.gas_ux, d.gas_uy, d.gas_t, o.grain_velocity.x(),
+                 o.grain_velocity.y(), o.grain_temperature, o.gas_velocity.x(), o.gas_velocity.y(), o.gas_temperature,
+                 d.gas_t_tr, d.gas_t_rot);
+    std::fflush(csv);
+  };
+  record();
+  std::printf(
+      "gas_grain_relaxation: N2 %.0f molecules (F_N = %.4g), one grain (W = %.3g), dt = %.3g s, %lld steps to %.3g "
+      "s%s\n",
+      molecules, weight, parcel, opt.dt, steps, static_cast<double>(steps) * opt.dt, opt.quick ? " (--quick)" : "");
+  std::fflush(stdout);
+  Progress progress(static_cast<double>(steps), "gas_grain_relaxation", "steps");
+  for (long long r = 0; r < rows; ++r) {
+    for (long long k = 0; k < steps_per_row; ++k) {
+      sim.step(exchange);
+      dem.invalidate();  // NoContact never rebuilds: the rebuild wraps the grain into the box
+      dem.run(1);
+    }
+    record();
+    progress.update(static_cast<double>((r + 1) * steps_per_row));
+  }
+  progress.finish();
+  const double run_seconds = progress.elapsed_seconds();
+  std::fclose(csv);
+
+  const std::string png = opt.out + ".png";
+  const std::string ms = "($1*1e3)";
+  const std::string f = "'" + csv_path + "'";
+  const bool plotted =
+      io::run_gnuplot(opt.out + ".gp",
+                      "set terminal pngcairo size 1200,800 noenhanced\nset output '" + png +
+                          "'\nset datafile separator ','\nset key autotitle columnhead\nset multiplot layout 2,2 title "
+                          "'0D gas-grain relaxation (reference II D): DSMC-DEM (points) vs ODE (lines)'\n"
+                          "set xlabel 'time [ms]'\nset ylabel 'velocity [m/s]'\nset title 'grain'\n"
+                          "plot " +
+                          f + " using " + ms + ":2 with points pt 7 ps 0.4 title 'vx', '' using " + ms +
+                          ":3 with points pt 7 ps 0.4 title 'vy', '' using " + ms +
+                          ":8 with lines lw 2 title 'ODE vx', '' using " + ms +
+                          ":9 with lines lw 2 title 'ODE vy'\n"
+                          "set title 'gas'\nplot " +
+                          f + " using " + ms + ":5 with points pt 7 ps 0.4 title 'ux', '' using " + ms +
+                          ":11 with lines lw 2 title 'ODE ux'\n"
+                          "set title 'gas'\nplot " +
+                          f + " using " + ms + ":6 with points pt 7 ps 0.4 title 'uy', '' using " + ms +
+                          ":12 with lines lw 2 title 'ODE uy'\n"
+                          "set ylabel 'temperature [K]'\nset title 'temperatures'\nset logscale y\nplot " +
+                          f + " using " + ms + ":4 with points pt 7 ps 0.4 title 'grain T', '' using " + ms +
+                          ":10 with lines lw 2 title 'ODE grain T', '' using " + ms +
+                          ":7 with points pt 7 ps 0.4 title 'gas T (tr + rot)', '' using " + ms +
+                          ":13 with lines lw 2 title 'ODE gas T'\nunset multiplot\n");
+
+  // ---- the comparison: largest |DSMC - ODE| over the output times, as % of the ODE's
+  // total change of the quantity over the run ----
+  struct Quantity {
+    const char* name;
+    double (*dsmc)(const Row&);
+    double (*ode)(const cp::TwoPhaseState&);
+  };
+  const Quantity qs[] = {
+      {"grain_vx", [](const Row& r) { return r.grain_vx; },
+       [](const cp::TwoPhaseState& s) { return s.grain_velocity.x(); }},
+      {"grain_vy", [](const Row& r) { return r.grain_vy; },
+       [](const cp::TwoPhaseState& s) { return s.grain_velocity.y(); }},
+      {"grain_T", [](const Row& r) { return r.grain_t; },
+       [](const cp::TwoPhaseState& s) { return s.grain_temperature; }},
+      {"gas_ux", [](const Row& r) { return r.gas_ux; }, [](const cp::TwoPhaseState& s) { return s.gas_velocity.x(); }},
+      {"gas_uy", [](const Row& r) { return r.gas_uy; }, [](const cp::TwoPhaseState& s) { return s.gas_velocity.y(); }},
+      {"gas_T", [](const Row& r) { return r.gas_t; }, [](const cp::TwoPhaseState& s) { return s.gas_temperature; }},
+  };
+  constexpr double limit = 2.0;  // % of the total change (issue 14)
+  bool pass = true;
+  std::printf("%-9s %12s %12s %12s %10s %9s\n", "quantity", "start", "end (ODE)", "change", "max |dev|", "% change");
+  for (const Quantity& q : qs) {
+    const double change = std::abs(q.ode(ode.back()) - q.ode(ode.front()));
+    double worst = 0;
+    for (std::size_t i = 0; i < dsmc.size(); ++i) worst = std::max(worst, std::abs(q.dsmc(dsmc[i]) - q.ode(ode[i])));
+    const double pct = 100.0 * worst / change;
+    pass = pass && pct <= limit;
+    std::printf("%-9s %12.4f %12.4f %12.4f %10.4f %8.3f%%%s\n", q.name, q.ode(ode.front()), q.ode(ode.back()), change,
+                worst, pct, pct <= limit ? "" : "  > 2 %");
+  }
+  // Scatter of the translational temperature about the overall one (independent samples:
+  // rows are many collision times apart), against sqrt(4/(15 N)) T of an equilibrium gas.
+  double s2 = 0;
+  for (std::size_t i = 1; i < dsmc.size(); ++i) s2 += std::pow(dsmc[i].gas_t_tr - dsmc[i].gas_t, 2);
+  const double sigma_tr = std::sqrt(s2 / static_cast<double>(dsmc.size() - 1));
+  const double sigma_theory = std::sqrt(4.0 / (15.0 * molecules)) * dsmc.back().gas_t;
+  std::printf("T_tr - T (tr + rot): rms %.3f K over %zu rows (equilibrium sqrt(4/(15 N)) T = %.3f K)\n", sigma_tr,
+              dsmc.size() - 1, sigma_theory);
+  std::printf("run time %.1f s (%.2f us per coupled step, %lld steps)\n", run_seconds,
+              1e6 * run_seconds / static_cast<double>(steps), steps);
+  std::printf("wrote %s%s\n", csv_path.c_str(), plotted ? (", " + png).c_str() : " (gnuplot not found: no PNG)");
+  std::printf("%s: every quantity within %.0f %% of its total change at every output time\n", pass ? "PASS" : "FAIL",
+              limit);
+  return pass ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  try {
+    opt = parse(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  return run(opt);
+}
