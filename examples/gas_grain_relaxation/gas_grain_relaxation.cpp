@@ -25,6 +25,7 @@
 // grain's drag and heat read) fluctuates about it by sqrt(4/(15 N)) relatively; it is
 // written too (gas_T_tr, gas_T_rot) and its measured scatter printed.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -230,32 +231,6 @@ int run(const Options& opt) {
   const double run_seconds = progress.elapsed_seconds();
   std::fclose(csv);
 
-  const std::string png = opt.out + ".png";
-  const std::string ms = "($1*1e3)";
-  const std::string f = "'" + csv_path + "'";
-  const bool plotted =
-      io::run_gnuplot(opt.out + ".gp",
-                      "set terminal pngcairo size 1200,800 noenhanced\nset output '" + png +
-                          "'\nset datafile separator ','\nset key autotitle columnhead\nset multiplot layout 2,2 title "
-                          "'0D gas-grain relaxation (reference II D): DSMC-DEM (points) vs ODE (lines)'\n"
-                          "set xlabel 'time [ms]'\nset ylabel 'velocity [m/s]'\nset title 'grain'\n"
-                          "plot " +
-                          f + " using " + ms + ":2 with points pt 7 ps 0.4 title 'vx', '' using " + ms +
-                          ":3 with points pt 7 ps 0.4 title 'vy', '' using " + ms +
-                          ":8 with lines lw 2 title 'ODE vx', '' using " + ms +
-                          ":9 with lines lw 2 title 'ODE vy'\n"
-                          "set title 'gas'\nplot " +
-                          f + " using " + ms + ":5 with points pt 7 ps 0.4 title 'ux', '' using " + ms +
-                          ":11 with lines lw 2 title 'ODE ux'\n"
-                          "set title 'gas'\nplot " +
-                          f + " using " + ms + ":6 with points pt 7 ps 0.4 title 'uy', '' using " + ms +
-                          ":12 with lines lw 2 title 'ODE uy'\n"
-                          "set ylabel 'temperature [K]'\nset title 'temperatures'\nset logscale y\nplot " +
-                          f + " using " + ms + ":4 with points pt 7 ps 0.4 title 'grain T', '' using " + ms +
-                          ":10 with lines lw 2 title 'ODE grain T', '' using " + ms +
-                          ":7 with points pt 7 ps 0.4 title 'gas T (tr + rot)', '' using " + ms +
-                          ":13 with lines lw 2 title 'ODE gas T'\nunset multiplot\n");
-
   // ---- the comparison: largest |DSMC - ODE| over the output times, as % of the ODE's
   // total change of the quantity over the run ----
   struct Quantity {
@@ -276,9 +251,11 @@ int run(const Options& opt) {
   };
   constexpr double limit = 2.0;  // % of the total change (issue 14)
   bool pass = true;
+  std::array<double, 6> changes{};
   std::printf("%-9s %12s %12s %12s %10s %9s\n", "quantity", "start", "end (ODE)", "change", "max |dev|", "% change");
-  for (const Quantity& q : qs) {
-    const double change = std::abs(q.ode(ode.back()) - q.ode(ode.front()));
+  for (std::size_t k = 0; k < 6; ++k) {
+    const Quantity& q = qs[k];
+    const double change = changes[k] = std::abs(q.ode(ode.back()) - q.ode(ode.front()));
     double worst = 0;
     for (std::size_t i = 0; i < dsmc.size(); ++i) worst = std::max(worst, std::abs(q.dsmc(dsmc[i]) - q.ode(ode[i])));
     const double pct = 100.0 * worst / change;
@@ -296,6 +273,36 @@ int run(const Options& opt) {
               dsmc.size() - 1, sigma_theory);
   std::printf("run time %.1f s (%.2f us per coupled step, %lld steps)\n", run_seconds,
               1e6 * run_seconds / static_cast<double>(steps), steps);
+
+  // ---- plot: the histories, and every deviation as % of its change ----
+  const std::string png = opt.out + ".png";
+  const std::string f = "'" + csv_path + "'", t = "($1*1e3)";
+  auto col = [&](int c) { return "using " + t + ":" + std::to_string(c); };
+  const std::string dsmc_style = " with points pt 7 ps 0.5", ode_style = " with lines lw 2";
+  std::string dev = "plot ";
+  for (std::size_t k = 0; k < 6; ++k) {
+    char e[160];
+    std::snprintf(e, sizeof e, "using %s:(100*($%zu-$%zu)/%.17g) with lines title '%s'%s", t.c_str(), k + 2, k + 8,
+                  changes[k], qs[k].name, k < 5 ? ", '' " : "\n");
+    dev += (k == 0 ? f + " " : std::string()) + e;
+  }
+  const bool plotted = io::run_gnuplot(
+      opt.out + ".gp",
+      "set terminal pngcairo size 1500,850 noenhanced\nset output '" + png +
+          "'\nset datafile separator ','\nset key autotitle columnhead\nset multiplot layout 2,3 title "
+          "'0D gas-grain relaxation (reference II D): DSMC-DEM (points), ODE (lines)'\nset xlabel 'time [ms]'\n"
+          "set ylabel 'm/s'\nset title 'grain velocity'\nplot " +
+          f + " " + col(2) + dsmc_style + " title 'vx', '' " + col(3) + dsmc_style + " title 'vy', '' " + col(8) +
+          ode_style + " title 'ODE vx', '' " + col(9) + ode_style + " title 'ODE vy'\n" +
+          "set ylabel 'K'\nset title 'grain temperature'\nplot " + f + " " + col(4) + dsmc_style + " title 'T', '' " +
+          col(10) + ode_style + " title 'ODE T'\n" +
+          "set ylabel '% of the total change'\nset title 'DSMC-DEM minus ODE (limit 2 %)'\nset yrange [-2:2]\n" + dev +
+          "set autoscale y\n" + "set ylabel 'm/s'\nset title 'gas velocity x'\nplot " + f + " " + col(5) + dsmc_style +
+          " title 'ux', '' " + col(11) + ode_style + " title 'ODE ux'\n" + "set title 'gas velocity y'\nplot " + f +
+          " " + col(6) + dsmc_style + " title 'uy', '' " + col(12) + ode_style + " title 'ODE uy'\n" +
+          "set ylabel 'K'\nset title 'gas temperature'\nplot " + f + " " + col(14) +
+          " with points pt 7 ps 0.3 lc rgb 'gray' title 'T_tr (noisy)', '' " + col(7) + dsmc_style +
+          " title 'T (tr + rot)', '' " + col(13) + ode_style + " title 'ODE T'\nunset multiplot\n");
   std::printf("wrote %s%s\n", csv_path.c_str(), plotted ? (", " + png).c_str() : " (gnuplot not found: no PNG)");
   std::printf("%s: every quantity within %.0f %% of its total change at every output time\n", pass ? "PASS" : "FAIL",
               limit);
