@@ -109,7 +109,7 @@ int run(const Options& opt) {
   const double zeta = n2.rotational_dof;                             // rotation excited, vibration frozen
   const double parcel = n_grain * volume;  // real grains the one simulated grain stands for (1e-5)
 
-  // ---- gas: one periodic cell (the box is 1/15 of a mean free path across) ----
+  // ---- gas: one periodic cell (the box is 1/20 of the mean free path, 0.22 mm, across) ----
   const Mixture gas(n2);
   CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(length), {1, 1, 1});
   const double weight = n_gas * volume / static_cast<double>(opt.molecules);
