@@ -44,6 +44,7 @@
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/core/parallel.hpp"
+#include "regolith/gas/particles.hpp"
 
 namespace regolith::coupling {
 
@@ -180,7 +181,12 @@ ExchangeTotals apply_cell_sources(Sim& gas, std::span<CellSource> sources, const
   std::vector<double> energy_in(nc, 0.0);
   std::vector<Vec3> impulse_in(nc, Vec3::Zero());
   const std::int64_t cells = nc;
-#pragma omp parallel for schedule(dynamic, 64)
+  // In parallel only for a store the gas engine would split too (a region costs more than
+  // a few thousand molecules' exchange).
+#ifdef _OPENMP
+  const bool parallel = static_cast<long long>(store.size()) > gas::parallel_threshold;
+#pragma omp parallel for schedule(dynamic, 64) if (parallel)
+#endif
   for (std::int64_t ci = 0; ci < cells; ++ci) {
     const auto c = static_cast<std::uint32_t>(ci);
     CellSource& s = sources[c];
