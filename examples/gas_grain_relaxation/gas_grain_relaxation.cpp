@@ -94,9 +94,9 @@ int run(const Options& opt) {
   using namespace regolith::gas;
   namespace cp = regolith::coupling;
   const double kb = constants::boltzmann;
-  // One cell of at most 1e4 molecules leaves nothing to share among threads, and the
-  // exchange opens a parallel region every step: one thread is faster (much faster on a
-  // loaded machine, where woken threads wait for a core). Results do not depend on it.
+  // One cell of at most 1e4 molecules leaves nothing to share among threads (the gas sort
+  // would still open a parallel region every step): one thread is faster, much faster on a
+  // loaded machine, where woken threads wait for a core. Results do not depend on it.
   const ScopedThreads one_thread(1);
 
   // ---- the case (reference section II D) ----
@@ -135,25 +135,33 @@ int run(const Options& opt) {
   grain::Dem<grain::NoContact> dem({material}, dem_settings);
   dem.insert(grain::GrainInit{
       .position = Vec3::Constant(0.5 * length), .velocity = v_grain, .radius = radius, .temperature = t_grain});
+  // ---- the coupled step (coupling/coupler.hpp): the grain reads the cell's instantaneous
+  // moments (DsmcView), is kicked with the drag and heat for dt (one DEM sub-step: NoContact
+  // sets no stability bound below dt), the kick goes into the cell's CellSource (parcel
+  // weight W) and the gas takes its exact back-reaction; then the gas steps ----
   const double m_p = dem.grains().mass(0);
-
-  // ---- the coupled step: after the collisions, kick the grain and give the gas the
-  // exact back-reaction of that kick (impulse and energy, parcel weight included) ----
+  cp::Coupler coupled(sim, dem, cp::TwoWay<cp::WithHeat>{.settings = {.parcel_weight = parcel}});
   const DsmcView view(sim);
-  std::vector<cp::CellSource> sources(sim.cell_count());
-  auto exchange = [&](auto& g, double h) {
-    const CellState s = view.state(0);
-    const Vec3 vp = dem.grains().velocity(0);
-    const auto ex =
-        cp::sphere_exchange(cp::FreeMolecularSphere{},
-                            cp::LocalGas{s.number_density, s.temperature, s.molecular_mass, s.velocity, s.internal_dof},
-                            cp::SphereState{radius, vp, dem.grains().temperature(0)});
-    const Vec3 impulse = ex.force * h;     // per real grain [N s]
-    const double heat = ex.heat_rate * h;  // [J]
-    sources[0].add_kick(impulse, vp, m_p, heat, parcel);
-    dem.kick(std::span<const Vec3>(&impulse, 1), std::span<const double>(&heat, 1));
-    cp::apply_cell_sources(g, std::span<cp::CellSource>(sources));
+  // A NoContact Dem never rebuilds its (empty) list, and the rebuild is what wraps periodic
+  // positions: wrap the grain into the box after each step (it moves ~1 um per 2 ns step).
+  auto wrap = [&](auto&) {
+    Vec3 x = dem.grains().position(0);
+    for (int d = 0; d < 3; ++d) x[d] -= length * std::floor(x[d] / length);
+    dem.grains().set_position(0, x);
+    dem.invalidate();
   };
+
+  // Momentum and energy of gas + grain parcel (real quantities): the exchange conserves them
+  // to round-off, the collisions too.
+  auto totals = [&]() {
+    const GasTotals g = sim.totals();
+    const Vec3 vp = dem.grains().velocity(0);
+    const Vec3 p = weight * g.momentum + parcel * m_p * vp;
+    const double e = weight * (g.kinetic_energy + g.rotational_energy) +
+                     parcel * m_p * (0.5 * vp.squaredNorm() + c_p * dem.grains().temperature(0));
+    return std::pair{p, e};
+  };
+  const auto [p_start, e_start] = totals();
 
   auto sample = [&]() {
     const CellMoments m = sim.cell_moments(0);
@@ -219,16 +227,13 @@ int run(const Options& opt) {
   std::fflush(stdout);
   Progress progress(static_cast<double>(steps), "gas_grain_relaxation", "steps");
   for (long long r = 0; r < rows; ++r) {
-    for (long long k = 0; k < steps_per_row; ++k) {
-      sim.step(exchange);
-      dem.invalidate();  // NoContact never rebuilds: the rebuild wraps the grain into the box
-      dem.run(1);
-    }
+    coupled.run(steps_per_row, wrap);
     record();
     progress.update(static_cast<double>((r + 1) * steps_per_row));
   }
   progress.finish();
   const double run_seconds = progress.elapsed_seconds();
+  const auto [p_end, e_end] = totals();
   std::fclose(csv);
 
   // ---- the comparison: largest |DSMC - ODE| over the output times, as % of the ODE's
@@ -271,6 +276,13 @@ int run(const Options& opt) {
   const double sigma_theory = std::sqrt(4.0 / (15.0 * molecules)) * dsmc.back().gas_t;
   std::printf("T_tr - T (tr + rot): rms %.3f K over %zu rows (equilibrium sqrt(4/(15 N)) T = %.3f K)\n", sigma_tr,
               dsmc.size() - 1, sigma_theory);
+  const auto& ledger = coupled.ledger();
+  std::printf(
+      "conservation (gas + grain parcel): momentum drift %.2e of |P|, energy drift %.2e of E; %llu kicks, %llu "
+      "outside the gas\n",
+      (p_end - p_start).norm() / p_start.norm(), std::abs(e_end - e_start) / e_start,
+      static_cast<unsigned long long>(ledger.kicks), static_cast<unsigned long long>(ledger.outside));
+  pass = pass && ledger.outside == 0;
   std::printf("run time %.1f s (%.2f us per coupled step, %lld steps)\n", run_seconds,
               1e6 * run_seconds / static_cast<double>(steps), steps);
 
