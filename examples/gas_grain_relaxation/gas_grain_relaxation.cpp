@@ -4,17 +4,17 @@
 // relaxing towards a common velocity and temperature through the free-molecular drag and
 // heat of eqs. 18-22 (as corrected in PHYSICS-NOTES A). The gas is a live DSMC (10 000
 // simulated molecules, NTC collisions, Larsen-Borgnakke rotation, vibration frozen), the
-// grain a live DEM grain; each DSMC step kicks the grain with the drag and heat of the cell's
-// instantaneous moments and gives the gas the exact back-reaction (coupling/cell_source.hpp,
-// reference eqs. 8-13). The histories are compared with the two-phase ODEs (eqs. 14-17)
-// integrated by Boost.Odeint (coupling/two_phase_relaxation.hpp).
+// grain a live DEM grain, coupled by coupling::Coupler (TwoWay with heat): each step kicks the
+// grain with the drag and heat of the cell's instantaneous moments and gives the gas the
+// exact back-reaction (coupling/cell_source.hpp, reference eqs. 8-13). The histories are compared with the two-phase
+// ODEs (eqs. 14-17) integrated by Boost.Odeint (coupling/two_phase_relaxation.hpp).
 //
 // Writes gas_grain_relaxation.csv (DSMC and ODE columns), gas_grain_relaxation.png (gnuplot)
 // and prints the largest deviation of each quantity as a percentage of its total change.
 // Exit code 0 when every quantity stays within 2 % of its change at every output time, 1
-// when not (the ctest entry runs --quick), 2 on bad arguments.
+// when not (the ctest entry runs --quick), 2 on bad arguments, 3 if the run fails.
 //
-//   gas_grain_relaxation            the reference parameters (1e7 steps of 2e-9 s: long)
+//   gas_grain_relaxation            the reference parameters (1e7 steps of 2e-9 s: ~1 h CPU)
 //   gas_grain_relaxation --quick    500 molecules, dt 1e-7 s, to 20 ms (seconds)
 //   options: --molecules N --dt s --end s --every s --seed n --out prefix
 //
@@ -331,5 +331,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
-  return run(opt);
+  try {
+    return run(opt);
+  } catch (const std::exception& e) {  // e.g. a regolith::numerical_error of the run
+    std::fprintf(stderr, "%s\n", e.what());
+    return 3;
+  }
 }
