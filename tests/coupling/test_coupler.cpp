@@ -475,3 +475,48 @@ TEST_CASE("bad input to the coupler is named") {
     CHECK(c.ledger().kicks == 9u);
   }
 }
+
+TEST_CASE("eq. 10: the energy two colliding grains dissipate goes into the gas (return_dissipation)") {
+  // Two 10 um grains (LSD, e = 0.8, mu = 0.2) collide off-centre at 2 m/s inside the periodic
+  // N2 box. Total energy = gas (translational + rotational) + W (kinetic incl. rotation +
+  // elastic contact energy + m c_p T) + pending. Without returning the dissipation it falls
+  // by W x the collision's loss; with it, it is conserved to the accuracy of the Dem's
+  // account. Asserted: the residual is below 1e-2 of the loss (measured in the message).
+  const auto run = [](bool give_back) {
+    auto gas = make_box_gas(21);
+    grain::DemSettings s;
+    s.time_step = 2e-9;
+    s.domain.lo = Vec3::Zero();
+    s.domain.hi = Vec3::Constant(box);
+    s.domain.periodic = {true, true, true};
+    grain::Dem<grain::LinearSpringDashpot> dem({grain::Material::lunar_regolith()}, s);
+    dem.insert({.position = Vec3(39.0e-6, 50e-6, 50e-6), .velocity = Vec3(1.0, 0, 0), .radius = 10e-6});
+    dem.insert({.position = Vec3(61.0e-6, 54e-6, 50e-6), .velocity = Vec3(-1.0, 0, 0), .radius = 10e-6});
+    dem.set_dissipation_account(true);
+    const double w = 1e-2;
+    coupling::Coupler coupled(
+        gas, dem,
+        coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = w, .return_dissipation = give_back}});
+    const auto total = [&] {
+      const auto& g = dem.grains();
+      double internal = 0.0;
+      for (Index i = 0; i < g.size(); ++i) internal += g.mass(i) * 840.0 * g.temperature(i);
+      return gas_totals(gas).energy + w * (dem.kinetic_energy() + dem.contact_energy() + internal) -
+             coupled.owed().grain_energy;
+    };
+    const double ke0 = dem.kinetic_energy(), e0 = total();
+    coupled.run(100);  // 2 us: contact at ~0.5 us, separated by ~0.7 us
+    CHECK(dem.contact_count() == 0);
+    const double loss = ke0 - dem.kinetic_energy();  // the collision's loss (drag's work is ~1e-5 of it)
+    return std::tuple{(total() - e0) / (w * loss), coupled.ledger().dissipation_to_gas / (w * loss), loss / ke0};
+  };
+  const auto [kept, booked, loss_fraction] = run(true);
+  const auto [lost, unbooked, unused] = run(false);
+  (void)unused;
+  MESSAGE("collision lost " << loss_fraction << " of its kinetic energy; energy residual / (W loss): returned " << kept
+                            << " (booked " << booked << "), not returned " << lost);
+  CHECK(loss_fraction > 0.1);  // e = 0.8 and friction: a real loss
+  CHECK(std::abs(kept) < 1e-2);
+  CHECK(lost == doctest::Approx(-1.0).epsilon(1e-2));
+  CHECK(unbooked == 0.0);
+}
