@@ -26,7 +26,7 @@
 using namespace regolith;
 
 namespace {
-constexpr double dt_gas = 2e-5, dt_grain = 5e-6;
+constexpr double dt_gas = 2e-5;
 
 auto make_gas() {
   using namespace regolith::gas;
@@ -40,9 +40,9 @@ auto make_gas() {
 
 using SprayDem = grain::Dem<grain::NoContact, grain::VelocityVerlet>;
 
-SprayDem make_grains(int count) {
+SprayDem make_grains(int count, int sub_steps) {
   grain::DemSettings s;
-  s.time_step = dt_grain;
+  s.time_step = dt_gas / sub_steps;
   s.domain.lo = Vec3(0.0, -4.0, -4.0);
   s.domain.hi = Vec3(5.0, 4.0, 4.0);
   SprayDem dem({grain::Material::lunar_regolith()}, s);
@@ -72,13 +72,13 @@ double seconds(double a, double b) { return b - a; }
 
 void bare(benchmark::State& state) {
   auto gas_owner = make_gas();
-  auto dem_owner = make_grains(static_cast<int>(state.range(0)));
+  auto dem_owner = make_grains(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   auto* gas = &gas_owner;
   auto* dem = &dem_owner;
   double t_grain = 0, t_gas = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    dem->run(4);
+    dem->run(state.range(1));
     const auto t1 = Clock::now();
     gas->step();
     const auto t2 = Clock::now();
@@ -96,10 +96,12 @@ void bare(benchmark::State& state) {
 template <class Scheme>
 void coupled(benchmark::State& state) {
   auto gas_owner = make_gas();
-  auto dem_owner = make_grains(static_cast<int>(state.range(0)));
+  auto dem_owner = make_grains(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   auto* gas = &gas_owner;
   auto* dem = &dem_owner;
-  coupling::Coupler c(*gas, *dem, Scheme{});
+  Scheme scheme{};
+  scheme.settings.kick_every = static_cast<int>(state.range(2));
+  coupling::Coupler c(*gas, *dem, scheme);
   double t_grain = 0, t_exchange = 0, t_gas = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
@@ -129,16 +131,17 @@ using coupling::WithHeat;
 }  // namespace
 
 // Small smoke versions for CI (1000 grains), then the timed stage-4-like case (1e4 grains).
+// Args: grains, DEM sub-steps per gas step, kick_every (1: a kick before every sub-step).
 #define REGOLITH_COUPLING_BENCH(fn, name)       \
   BENCHMARK(fn)                                 \
       ->Name("BM_coupling_step_" name)          \
-      ->Arg(1000)                               \
+      ->Args({1000, 4, 1})                      \
       ->Unit(benchmark::kMillisecond)           \
       ->Iterations(2)                           \
       ->UseRealTime();                          \
   BENCHMARK(fn)                                 \
       ->Name("BM_coupling_step_" name "_Large") \
-      ->Arg(10000)                              \
+      ->Args({10000, 4, 1})                     \
       ->Unit(benchmark::kMillisecond)           \
       ->Iterations(20)                          \
       ->UseRealTime()
@@ -150,3 +153,19 @@ REGOLITH_COUPLING_BENCH((coupled<coupling::OneWay<WithHeat>>), "OneWay_heat");
 REGOLITH_COUPLING_BENCH((coupled<coupling::TwoWay<NoHeat>>), "TwoWay");
 REGOLITH_COUPLING_BENCH((coupled<coupling::TwoWay<WithHeat>>), "TwoWay_heat");
 REGOLITH_COUPLING_BENCH((coupled<coupling::TwoWay<WithHeat, TabulatedSphere>>), "TwoWay_heat_table");
+
+// Table III's step for 100 um grains (6.68e-8 s) in the 2e-5 s gas step: k = 300 sub-steps,
+// kicked before every sub-step or once per gas step (kick_every = 0, the reference's eq. 6).
+BENCHMARK(bare)
+    ->Name("BM_coupling_step_bare_k300_Large")
+    ->Args({10000, 300, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(4)
+    ->UseRealTime();
+BENCHMARK(coupled<coupling::TwoWay<WithHeat, TabulatedSphere>>)
+    ->Name("BM_coupling_step_TwoWay_heat_table_k300_Large")
+    ->Args({10000, 300, 1})
+    ->Args({10000, 300, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(4)
+    ->UseRealTime();

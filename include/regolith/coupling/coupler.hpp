@@ -8,7 +8,7 @@
 //   1. advance_grains: the DEM is sub-cycled, k = ceil(dt_gas / dt_dem) steps of
 //      dt_gas / k (dt_dem: the grain step the Dem had when the coupler was built, the
 //      stability bound of Table III's rule; or CouplingSettings::sub_steps). Before each
-//      sub-step every grain reads the gas state of the cell that contains it through a
+//      sub-step (or every kick_every-th) every grain reads the gas state of the cell that contains it through a
 //      GasView (instantaneous moments by default, DsmcView: the reference updates the
 //      properties every time step, section II D), gets J = F dt_sub and Q dt_sub from
 //      sphere_exchange and is kicked with Dem::kick (operator split, exact momentum); the
@@ -90,6 +90,45 @@ struct KickWorkspace {
 inline constexpr std::int64_t parallel_grains = 2048;
 inline constexpr std::int64_t parallel_cells = 512;
 
+// The frame maps of a view at one grain: on a live view of an axisymmetric grid the azimuth
+// is computed once per grain and reused by the three rotations (gas::rotate_into_meridian,
+// as gas::to_meridian_frame does; the azimuth from sqrt instead of hypot, so the same up to
+// round-off); otherwise the view's own maps.
+template <class View>
+constexpr bool meridian_view() {
+  if constexpr (requires(const View& v) { v.grid(); })
+    return gas::detail::is_axisymmetric_grid<std::remove_cvref_t<decltype(std::declval<const View&>().grid())>>();
+  else
+    return false;
+}
+template <class View, bool Meridian = meridian_view<View>()>
+struct GrainFrame {
+  const View& view;
+  const Vec3& point;
+  [[nodiscard]] Vec3 to(const Vec3& v) const { return view.to_cell_frame(point, v); }
+  [[nodiscard]] Vec3 from(const Vec3& v) const { return view.from_cell_frame(point, v); }
+};
+template <class View>
+struct GrainFrame<View, true> {
+  gas::Azimuth a;
+  // r = sqrt(y^2 + z^2), not std::hypot (its correct rounding cost ~20 ns a call, a fifth
+  // of a kick); grain positions are far from overflow. On the axis: the identity (1, 0).
+  GrainFrame(const View&, const Vec3& point) {
+    const double r = std::sqrt(point[1] * point[1] + point[2] * point[2]);
+    if (r > 0.0) a = {point[1] / r, point[2] / r};
+  }
+  [[nodiscard]] Vec3 to(const Vec3& v) const {
+    double vy = v[1], vz = v[2];
+    gas::rotate_into_meridian(a.cos, a.sin, vy, vz);
+    return {v[0], vy, vz};
+  }
+  [[nodiscard]] Vec3 from(const Vec3& v) const {
+    double vy = v[1], vz = v[2];
+    gas::rotate_into_meridian(a.cos, -a.sin, vy, vz);
+    return {v[0], vy, vz};
+  }
+};
+
 template <class Scheme, gas::GasView View, class D>
 void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std::span<CellSource> sources,
                  CouplingLedger& ledger, KickWorkspace& ws) {
@@ -148,9 +187,9 @@ void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std:
   const double alpha = scheme.settings.accommodation;
   const double* radius = grains.radius_data();
   const double* mass = grains.mass_data();
-  const auto exchange_of = [&](std::int64_t i, const Vec3& xi, const Vec3& vi) {
+  const auto exchange_of = [&](std::int64_t i, const auto& frame, const Vec3& vi) {
     LocalGas g = ws.gas[static_cast<std::size_t>(ws.cell[static_cast<std::size_t>(i)])];
-    g.velocity = view.from_cell_frame(xi, g.velocity);
+    g.velocity = frame.from(g.velocity);
     return sphere_exchange(scheme.sphere, g, SphereState{radius[i], vi, grains.temperature(static_cast<Index>(i))},
                            alpha);
   };
@@ -177,15 +216,16 @@ void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std:
     }
     const Vec3 xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
     const Vec3 vi(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+    const GrainFrame<View> frame{view, xi};
     try {
-      const SphereExchange ex = exchange_of(i, xi, vi);
+      const SphereExchange ex = exchange_of(i, frame, vi);
       const Vec3 j = ex.force * dt;
       ws.impulse[ui] = j;
       ws.work[ui] = j.dot(vi) + 0.5 * j.squaredNorm() / mass[i];
       if constexpr (Scheme::heat) ws.heat[ui] = ex.heat_rate * dt;
       if constexpr (Scheme::acts_on_gas) {
-        ws.impulse_cell[ui] = view.to_cell_frame(xi, j);
-        ws.velocity_cell[ui] = view.to_cell_frame(xi, vi);
+        ws.impulse_cell[ui] = frame.to(j);
+        ws.velocity_cell[ui] = frame.to(vi);
       }
       ws.in_gas[ui] = 1;
       ++kicks;
@@ -195,7 +235,7 @@ void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std:
   }
   if (bad < n) {  // throws the first bad grain's error, serially
     const Vec3 xb(x[3 * bad], x[3 * bad + 1], x[3 * bad + 2]), vb(v[3 * bad], v[3 * bad + 1], v[3 * bad + 2]);
-    (void)exchange_of(bad, xb, vb);
+    (void)exchange_of(bad, GrainFrame<View>{view, xb}, vb);
   }
   if constexpr (Scheme::heat)
     dem.kick(ws.impulse, ws.heat);
@@ -236,6 +276,10 @@ void return_dissipation(const View& view, D& dem, double w, std::span<CellSource
     }
   }
   dem.reset_dissipation();
+}
+
+inline int kick_interval(int kick_every, int sub_steps) noexcept {
+  return kick_every > 0 ? std::min(kick_every, sub_steps) : sub_steps;
 }
 
 inline int sub_steps_for(double span, double bound, int fixed) {
@@ -307,9 +351,11 @@ class Coupler {
       dem_->run(k);
     } else {
       ++work_.epoch;  // the gas is unchanged during the sub-steps: each cell is read once
-      for (int s = 0; s < k; ++s) {
-        detail::kick_grains(scheme_, view_, *dem_, dt, std::span<CellSource>(sources_), ledger_, work_);
-        dem_->run(1);
+      const int every = detail::kick_interval(scheme_.settings.kick_every, k);
+      for (int s = 0; s < k; s += every) {
+        const int span = std::min(every, k - s);
+        detail::kick_grains(scheme_, view_, *dem_, dt * span, std::span<CellSource>(sources_), ledger_, work_);
+        dem_->run(span);
         if constexpr (Scheme::acts_on_gas)
           if (scheme_.settings.return_dissipation)
             detail::return_dissipation(view_, *dem_, scheme_.settings.parcel_weight, std::span<CellSource>(sources_),
@@ -409,9 +455,11 @@ class FieldCoupler {
       dem_->run(k);
     } else {
       ++work_.epoch;  // a frozen view may be changed by its owner between advances
-      for (int s = 0; s < k; ++s) {
-        detail::kick_grains(scheme_, *view_, *dem_, dt, std::span<CellSource>(), ledger_, work_);
-        dem_->run(1);
+      const int every = detail::kick_interval(scheme_.settings.kick_every, k);
+      for (int s = 0; s < k; s += every) {
+        const int span = std::min(every, k - s);
+        detail::kick_grains(scheme_, *view_, *dem_, dt * span, std::span<CellSource>(), ledger_, work_);
+        dem_->run(span);
       }
     }
     ++ledger_.steps;

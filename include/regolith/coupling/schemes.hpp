@@ -41,6 +41,12 @@ struct CouplingSettings {
   /// DEM sub-steps per DSMC step; 0: automatic, k = ceil(dt_gas / dt_dem), dt_dem the
   /// grain step set in the Dem when the coupler is built (the upper bound).
   int sub_steps = 0;
+  /// DEM sub-steps per kick from the gas: 1 kicks before every sub-step; n > 1 before every
+  /// n-th, with J = F n dt_sub; 0: one kick per gas step, J = F dt_gas (the reference's
+  /// eqs. 6-7 with the DSMC step). Fewer kicks cost less where Table III's grain step makes
+  /// k large (k ~ 300 for 100 um grains in a 2e-5 s gas step); the exchange stays exact,
+  /// the drag integration is coarser (first order in the kick interval).
+  int kick_every = 1;
   /// Eq. 10's Q_gr-gr: the energy grain-grain and grain-wall contacts dissipate goes into
   /// the gas cell of the grain (TwoWay only; needs Dem::set_dissipation_account(true); the
   /// coupler then resets the account after each sub-step).
@@ -53,6 +59,7 @@ struct CouplingSettings {
     require_probability("CouplingSettings::accommodation", accommodation);
     limits.validate();
     require_count("CouplingSettings::sub_steps (0: automatic)", sub_steps, 0, 1 << 20);
+    require_count("CouplingSettings::kick_every (0: once per gas step)", kick_every, 0, 1 << 20);
   }
 };
 
