@@ -386,3 +386,21 @@ TEST_CASE("critical_step_for gives the stable step of a size before it is insert
   CHECK(sim.critical_time_step() == asked);
   CHECK_THROWS_AS((void)sim.critical_step_for(-1.0), regolith::invalid_argument);
 }
+
+TEST_CASE("grains without contacts wrap on periodic axes every step (no list build would do it)") {
+  // A grain crossing a 10 um periodic box at 500 m/s moves 1 um per 2 ns step: after n steps
+  // it sits at (x0 + v n dt) mod L, as a free particle on a torus, not outside the box.
+  DemSettings s;
+  s.time_step = 2e-9;
+  s.domain = Domain{.lo = Vec3::Zero(), .hi = Vec3::Constant(10e-6), .periodic = {true, true, false}};
+  Dem<NoContact, VelocityVerlet> dem({Material::lunar_regolith()}, s);
+  dem.insert(GrainInit{.position = Vec3(5e-6, 5e-6, 5e-6), .velocity = Vec3(500.3, 300.7, 0), .radius = 0.5e-6});
+  for (int k = 1; k <= 37; ++k) {
+    dem.run(1);
+    const Vec3 x = dem.grains().position(0);
+    const double tx = 5e-6 + 500.3 * 2e-9 * k, ty = 5e-6 + 300.7 * 2e-9 * k;
+    CHECK(x[0] == doctest::Approx(tx - 10e-6 * std::floor(tx / 10e-6)).epsilon(1e-9));
+    CHECK(x[1] == doctest::Approx(ty - 10e-6 * std::floor(ty / 10e-6)).epsilon(1e-9));
+    CHECK(x[2] == 5e-6);  // not periodic: untouched
+  }
+}

@@ -576,6 +576,9 @@ class Dem {
     if constexpr (Law::enabled) {
       const double half_skin = 0.5 * contacts_.skin();  // the skin of the last build
       if (contacts_.dirty() || moved > half_skin * half_skin) rebuild();
+    } else {
+      // No contact list is ever rebuilt without contacts, so its wrap would never run.
+      wrap_periodic();
     }
   }
 
@@ -595,19 +598,24 @@ class Dem {
     if constexpr (Reorderable<F>) f.reorder(new_to_old);
   }
 
+  // Positions back into the box along periodic axes.
+  void wrap_periodic() noexcept {
+    const Domain& dom = settings_.domain;
+    if (!dom.any_periodic()) return;
+    const Index n = grains_.size();
+    double* x = grains_.x_data();
+    for (Index i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d)
+        if (dom.periodic[static_cast<std::size_t>(d)]) {
+          const double len = dom.hi[d] - dom.lo[d];
+          x[3 * i + d] -= len * std::floor((x[3 * i + d] - dom.lo[d]) / len);
+        }
+  }
+
   void rebuild() {
     const Index n = grains_.size();
-    // wrap periodic axes
     const Domain& dom = settings_.domain;
-    if (dom.any_periodic()) {
-      double* x = grains_.x_data();
-      for (Index i = 0; i < n; ++i)
-        for (int d = 0; d < 3; ++d)
-          if (dom.periodic[static_cast<std::size_t>(d)]) {
-            const double len = dom.hi[d] - dom.lo[d];
-            x[3 * i + d] -= len * std::floor((x[3 * i + d] - dom.lo[d]) / len);
-          }
-    }
+    wrap_periodic();
     if constexpr (!Law::enabled) {
       contacts_.rebuild(grains_, dom, 1.0, 0.0);
     } else {
