@@ -6,6 +6,8 @@
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/random/normal_distribution.hpp>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <regolith/core/random.hpp>
@@ -198,6 +200,62 @@ TEST_CASE("Flux-weighted Maxwellian: normal component follows u exp(-(u-s)^2) fo
       if (e > 5) chi2 += (count[b] - e) * (count[b] - e) / e;
     }
     CHECK(chi_square_p(chi2, bins - 1) > 1e-3);
+  }
+}
+
+TEST_CASE("Flux-weighted Maxwellian against a strong drift: exact, and bounded cost down to s = -DBL_MAX") {
+  // f(u) ~ u exp(-(u-s)^2) = exp(-a^2) u exp(-2au - u^2), a = -s > 0. In v = a u the
+  // density tends to the Gamma(2, rate 2) law 4 v exp(-2v) as a grows (the exp(-u^2) factor
+  // departs from 1 by O(1/a^2), below 1e-6 for a >= 1e3). The old tail loop accepted with
+  // probability ~ 1/(2a^2) and never returned for s < -1e8; each case here must finish.
+  // Chi-square over v in [0, 5] (20 bins, expected counts > 5) against the exact CDF
+  // (a <= 5, the erf closed form) or the Gamma limit (a >= 1e3), and the mean of v
+  // against its exact value to 5 sigma (sigma = sd(v) / sqrt(n), sd(v) = 1/2 in the limit).
+  const double sp = std::sqrt(std::numbers::pi);
+  for (double s :
+       {-0.70, -0.71, -0.8, -3.0, -5.0, -1e3, -1e8, -1e9, -1e154, -1e300, -std::numeric_limits<double>::max()}) {
+    CAPTURE(s);
+    const double a = -s;
+    const bool limit = a >= 1e3;
+    double mean_v, var_v;
+    std::function<double(double)> cdf_v;
+    if (limit) {
+      mean_v = 1.0, var_v = 0.5;
+      cdf_v = [](double v) { return 1.0 - std::exp(-2.0 * v) * (1.0 + 2.0 * v); };
+    } else {
+      const double es = std::exp(-s * s), erfc_ms = std::erfc(-s);
+      const double I0 = 0.5 * sp * erfc_ms, I1 = 0.5 * es + s * I0, I2 = 0.5 * s * es + (s * s + 0.5) * I0;
+      const double I3 = 0.5 * (s * s + 1) * es + (s * s * s + 1.5 * s) * I0;
+      mean_v = a * I2 / I1, var_v = a * a * (I3 / I1 - (I2 / I1) * (I2 / I1));
+      cdf_v = [=](double v) {
+        const double u = v / a;
+        // erf(u + a) - erf(a) as a difference of erfc: no cancellation of two values near 1.
+        const double part = 0.5 * (es - std::exp(-(u - s) * (u - s))) + s * 0.5 * sp * (erfc_ms - std::erfc(u - s));
+        return part / I1;
+      };
+    }
+    Rng rng(23, static_cast<std::uint64_t>(1000 + std::log10(a) * 10), 1);
+    const int n = 100000, bins = 20;
+    const double hi = 5.0, w = hi / bins;
+    std::vector<double> count(bins, 0.0);
+    double m1 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double u = rng.flux_normal_speed_ratio(s);
+      REQUIRE(std::isfinite(u));
+      REQUIRE(u >= 0.0);
+      const double v = u * a;  // u ~ 1/a is a subnormal for a near DBL_MAX: v stays O(1) to ~1e-16 relative
+      m1 += v;
+      if (v < hi) count[static_cast<int>(v / w)] += 1;
+    }
+    m1 /= n;
+    if (a < 1e300) CHECK(std::abs(m1 - mean_v) < 5 * std::sqrt(var_v / n));
+    double chi2 = 0;
+    int used = 0;
+    for (int b = 0; b < bins; ++b) {
+      const double e = n * (cdf_v((b + 1) * w) - cdf_v(b * w));
+      if (e > 5) chi2 += (count[b] - e) * (count[b] - e) / e, ++used;
+    }
+    if (a < 1e300) CHECK(chi_square_p(chi2, used - 1) > 1e-3);
   }
 }
 

@@ -109,10 +109,15 @@ class Rng {
   /// flux-weighted drifting Maxwellian f(u) ~ u exp(-(u - s)^2), u > 0, with s the drift
   /// speed ratio along the crossing direction (any sign). Exact rejection sampling:
   /// s >= 0 uses the envelope (|z| + s) exp(-z^2), z = u - s (acceptance >= 1/2);
-  /// s < 0 uses the Rayleigh tail z exp(-z^2), z > -s, accepted with (z + s) / z.
-  /// The samplers here are unchecked per-molecule primitives (callers validate T, m and
-  /// the drift once, at construction); a non-finite s, on which both loops would never
-  /// accept, returns NaN instead of hanging.
+  /// -1/sqrt(2) <= s < 0 uses the Rayleigh tail z exp(-z^2), z > -s, accepted with
+  /// (z + s) / z; its acceptance 1 - a sqrt(pi) erfcx(a), a = -s, falls as 1/(2 a^2), so
+  /// s < -1/sqrt(2) instead writes f(u) ~ u exp(-2 a u) exp(-u^2) and draws u from the
+  /// Gamma(2, rate 2a) factor, accepted with exp(-u^2): acceptance 2 a^2 times the tail's,
+  /// the two equal at a = 1/sqrt(2), so every s < 0 accepts at least 34 % of draws and
+  /// u ~ 1/a stays free of the cancellation z + s would suffer (the tail loop never
+  /// accepted for s < -1e8). The samplers here are unchecked per-molecule primitives
+  /// (callers validate T, m and the drift once, at construction); a non-finite s, on which
+  /// the loops would never accept, returns NaN instead of hanging.
   double flux_normal_speed_ratio(double s) noexcept {
     if (s == 0.0) return std::sqrt(-std::log(uniform_pos()));  // gas at rest: Rayleigh, exact
     if (!(std::abs(s) <= std::numeric_limits<double>::max())) [[unlikely]]
@@ -129,6 +134,13 @@ class Rng {
         }
         if (z <= -s) continue;
         if (uniform() * (std::abs(z) + s) < z + s) return z + s;
+      }
+    }
+    if (s < -std::numbers::sqrt2 * 0.5) {
+      const double half_rate_inv = 0.5 / -s;  // 1 / (2a), without overflowing 2a
+      for (;;) {
+        const double u = (std::log(uniform_pos()) + std::log(uniform_pos())) * -half_rate_inv;
+        if (uniform() < std::exp(-u * u)) return u;
       }
     }
     for (;;) {
