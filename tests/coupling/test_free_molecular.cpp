@@ -41,7 +41,7 @@ TEST_CASE("sphere coefficients match 40-digit reference values across the series
 }
 
 TEST_CASE("the series and closed forms join continuously at their thresholds") {
-  for (double s0 : {0.02, 0.1}) {
+  for (double s0 : {0.02, 0.1, 0.4}) {
     const double lo = std::nextafter(s0, 0.0), hi = s0;
     CHECK(reduced_drag_coefficient(lo) == regolith::test::rel(reduced_drag_coefficient(hi), 1e-13));
     CHECK(reduced_stanton_number(lo) == regolith::test::rel(reduced_stanton_number(hi), 1e-14));

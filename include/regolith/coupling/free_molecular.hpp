@@ -34,7 +34,9 @@ inline constexpr double sqrt_pi = 1.7724538509055160273;  // sqrt(pi)
   regolith::detail::throw_invalid("speed_ratio", s, ">= 0, finite");
 }
 
-// sqrt(pi) S C_D without the re-emission term, S < 0.1 (terms to S^16; error < 1e-25).
+// sqrt(pi) S C_D without the re-emission term, S < 0.4 (terms to S^16; truncation < 1e-17
+// at 0.4; the closed form cancels as 1/S^2 below: 2e-13 relative at S = 0.02, 9e-15 at 0.1,
+// 6e-16 above 0.4, measured against long-double evaluations).
 constexpr double drag_series(double s) noexcept {
   const double x = s * s;
   return 16.0 / 3.0 +
@@ -54,7 +56,8 @@ constexpr double stanton_series(double s) noexcept {
                         x * (-1.0 / 1512.0 +
                              x * (1.0 / 11880.0 + x * (-1.0 / 102960.0 + x * (1.0 / 982800.0 - x / 10281600.0)))))));
 }
-// r'(S), S < 0.02 (terms to S^12; truncation < 1e-22).
+// r'(S), S < 0.1 (terms to S^12; truncation < 2e-16 there, where the closed form, which
+// cancels as 1/S^2, is good to 9e-15 and falls to 2e-13 at S = 0.02).
 constexpr double recovery_series(double s) noexcept {
   const double x = s * s;
   return 8.0 / 3.0 +
@@ -74,7 +77,7 @@ inline double speed_ratio(double relative_speed, double temperature, double mole
 
 /// S * C_D: finite for all S >= 0 (C_D diverges as 1/S). wall_to_gas_temperature = T_w/T;
 /// accommodation alpha scales the re-emission term (a specularly reflecting sphere has the
-/// same drag as a diffuse one without re-emission). Series below S = 0.1.
+/// same drag as a diffuse one without re-emission). Series below S = 0.4.
 /// The speed ratio is a magnitude: S < 0, NaN or inf throw invalid_argument (no extension
 /// by symmetry; DESIGN.md lists "speed ratio < 0" among the invalid inputs).
 inline double reduced_drag_coefficient(double s, double wall_to_gas_temperature = 1.0, double accommodation = 1.0) {
@@ -82,7 +85,7 @@ inline double reduced_drag_coefficient(double s, double wall_to_gas_temperature 
   require_non_negative("wall_to_gas_temperature", wall_to_gas_temperature);
   require_probability("accommodation", accommodation);
   const double wall = accommodation * (2.0 * detail::sqrt_pi / 3.0) * std::sqrt(wall_to_gas_temperature);
-  if (s < 0.1) return detail::drag_series(s) / detail::sqrt_pi + wall;
+  if (s < 0.4) return detail::drag_series(s) / detail::sqrt_pi + wall;
   // Beyond S = 1e50 s^4 would overflow (inf/inf); the asymptote 2S + 2/S is exact there.
   if (s > 1e50) return 2.0 * s + 2.0 / s + wall;
   const double s2 = s * s;
@@ -117,10 +120,10 @@ inline double stanton_number(double s) {
 inline double ierfc(double s) noexcept { return std::exp(-s * s) / detail::sqrt_pi - s * std::erfc(s); }
 
 /// Thermal recovery factor r'(S) (eq. 22 corrected): 8/3 at S = 0, 2 + 1/S^2 at large S.
-/// Series below S = 0.02 (the closed form loses ~1/S digits there).
+/// Series below S = 0.1 (the closed form loses ~1/S^2 rounding errors there).
 inline double recovery_factor(double s) {
   require_non_negative("speed_ratio", s);
-  if (s < 0.02) return detail::recovery_series(s);
+  if (s < 0.1) return detail::recovery_series(s);
   if (s > 1e50) return 2.0 + 1.0 / (s * s);  // s^2 would overflow (inf/inf); the asymptote is exact there
   const double s2 = s * s;
   const double a = 1.0 + ierfc(s) / s;
