@@ -133,7 +133,8 @@ inline void check_height(double height) { require_non_negative("target height h"
 // Crater on the surface to a target on the surface (4.40-4.50)
 // ---------------------------------------------------------------------------------------
 
-/// 4.40: ground distance D [m] travelled before landing, D/(2 r_m) in [0, pi) from atan2.
+/// 4.40: ground distance D [m] travelled before landing, D/(2 r_m) in [0, pi] from atan2 (pi only
+/// where it rounds there: a horizontal launch above the circular speed, back after one orbit).
 /// Empty when the orbit does not return (v >= v_esc).
 [[nodiscard]] inline std::optional<double> surface_range(double v, double zenith, const Body& b = moon) {
   b.validate();
