@@ -35,3 +35,11 @@ if(REGOLITH_BUILD_TESTS AND regolith_vtk_python)
                                                         ENVIRONMENT "REGOLITH_QUIET=1")
   endforeach()
 endif()
+
+# The accuracy-vs-cost study (docs/accuracy-cost.md quotes its full run) in its quick form: every
+# grain dial runs, and the program fails if the LSD restitution leaves its closed form.
+if(REGOLITH_BUILD_TESTS AND TARGET accuracy_cost)
+  add_test(NAME example_accuracy_cost
+           COMMAND accuracy_cost --quick --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy_cost_quick)
+  set_tests_properties(example_accuracy_cost PROPERTIES LABELS "examples;grain" ENVIRONMENT "REGOLITH_QUIET=1")
+endif()

@@ -1,0 +1,431 @@
+// What accuracy costs in time (issue 16): each dial of a simulation turned from coarse to
+// fine, its error measured against the finest setting run (stated per dial) or a closed form,
+// and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
+// and coupling families can be added as further sections:
+//   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
+// --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
+// docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
+// when present) into DIR.
+//
+// Grain family (DEM, grain/):
+//  - time step as a fraction f of the critical step (Dem::critical_time_step, timestep.hpp);
+//  - contact law: linear spring-dashpot vs Hertz-Mindlin (contact.hpp);
+//  - neighbour skin (DemSettings::skin, the Verlet list's margin).
+// Quantities: the coefficient of restitution of a normal sphere-wall impact (averaged over 16
+// entry phases: the step's phase at first touch changes the discrete rebound) against the LSD
+// closed form e = exp(-pi zeta / sqrt(1 - zeta^2)), which the law sets to the material's e, and
+// for Hertz-Mindlin against its own finest step (Tsuji's damping sets e only approximately);
+// and the mean down-slope velocity of a chute flow (LAMMPS bench/in.chute in reduced units, as
+// benchmarks/bench_grain_chute.cpp builds it, smaller), against the finest step.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <regolith/core/parallel.hpp>
+#include <regolith/grain.hpp>
+#include <regolith/io/csv.hpp>
+#include <regolith/io/plot.hpp>
+#include <string>
+#include <vector>
+
+using namespace regolith;
+using namespace regolith::grain;
+
+namespace {
+
+struct Options {
+  bool quick = false;
+  std::string only = "all";
+  std::string out = ".";
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Runs f at 1 and at 2 threads; returns the result of the 1-thread run (the engines give
+// bitwise identical results for any thread count) and both wall times. --quick skips the
+// 2-thread run (wall2 = NaN) to halve the test suite's cost.
+bool time_two_threads = true;
+template <class F>
+auto timed(F&& f, double& wall1, double& wall2) {
+  auto t0 = std::chrono::steady_clock::now();
+  decltype(f()) result;
+  {
+    ScopedThreads one(1);
+    result = f();
+  }
+  wall1 = seconds_since(t0);
+  wall2 = std::numeric_limits<double>::quiet_NaN();
+  if (!time_two_threads) return result;
+  t0 = std::chrono::steady_clock::now();
+  {
+    ScopedThreads two(2);
+    (void)f();
+  }
+  wall2 = seconds_since(t0);
+  return result;
+}
+
+std::string path(const Options& o, const std::string& name) { return o.out + "/" + name; }
+
+// Log-log error vs wall time plot of one dial (columns: wall_1thread_s and the error columns).
+void plot_dial(const Options& o, const std::string& stem, const std::string& title,
+               const std::vector<std::pair<int, std::string>>& error_columns, int wall_column) {
+  std::string script = "set terminal pngcairo size 800,520\nset output '" + path(o, stem + ".png") +
+                       "'\nset datafile separator ','\nset logscale xy\nset key top right\nset grid\n"
+                       "set xlabel 'wall time, 1 thread [s]'\nset ylabel 'relative error'\nset title '" +
+                       title + "'\nplot ";
+  for (std::size_t i = 0; i < error_columns.size(); ++i)
+    script += std::string(i ? ", " : "") + "'" + path(o, stem + ".csv") + "' using " + std::to_string(wall_column) +
+              ":($" + std::to_string(error_columns[i].first) + " > 0 ? $" + std::to_string(error_columns[i].first) +
+              " : 1/0) with linespoints pt 7 title '" + error_columns[i].second + "'";
+  script += "\n";
+  (void)io::run_gnuplot(path(o, stem + ".gp"), script);
+}
+
+// ---- grain: normal impact --------------------------------------------------------------
+
+// Mean and worst restitution of a sphere (radius 0.5 mm, lunar regolith) hitting a wall at
+// 0.1 m/s (LSD) or 1 m/s (Hertz-Mindlin), over 16 entry phases, at time step dt = f dt_crit.
+struct Restitution {
+  double mean, worst_dev;  // worst |e - e_ref| / e_ref over the phases
+};
+template <class Law>
+std::vector<double> impact_restitutions(Law law, double fraction, double e_set, double v_in) {
+  Material mat = Material::lunar_regolith();
+  mat.restitution = e_set;
+  mat.friction = 0.0;
+  const double radius = 0.5e-3;
+  std::vector<double> es;
+  for (int phase = 0; phase < 16; ++phase) {
+    DemSettings s;
+    s.domain = {Vec3(-1e-2, -1e-2, -1e-2), Vec3(1e-2, 1e-2, 1e-2)};
+    s.skin = 1e-4;
+    s.time_step = 1e-12;  // replaced below once the grain fixes the critical step
+    Dem<Law, VelocityVerlet> sim({mat}, s, law);
+    sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
+    sim.insert({.position = Vec3(0, 0, 2 * radius), .velocity = Vec3(0, 0, -v_in), .radius = radius});
+    const double dt = fraction * sim.critical_time_step();
+    sim.set_time_step(dt);
+    // Start a fraction of a step's travel higher for each phase.
+    auto& g = sim.grains();
+    g.set_position(0, Vec3(0, 0, radius + 1e-7 + v_in * dt * phase / 16.0));
+    sim.invalidate();
+    bool touched = false;
+    for (long long k = 0; k < 10000000; ++k) {
+      sim.step();
+      const double gap = sim.grains().position(0).z() - radius;
+      if (gap < 0) touched = true;
+      if (touched && gap > 0) break;
+    }
+    const double e = sim.grains().velocity(0).z() / v_in;
+    es.push_back(e);
+  }
+  return es;
+}
+// Mean over the phases, and the worst phase's relative deviation from e_ref (the closed form,
+// or the finest step's mean).
+Restitution summarize(const std::vector<double>& es, double e_ref) {
+  Restitution r{0.0, 0.0};
+  for (double e : es) r.mean += e / static_cast<double>(es.size());
+  for (double e : es) r.worst_dev = std::max(r.worst_dev, std::abs(e / e_ref - 1));
+  return r;
+}
+
+// ---- grain: chute ----------------------------------------------------------------------
+
+// LAMMPS in.chute in reduced units (d = 1, rho = 1, g = 1 tilted 26 deg, k_n = 2e5,
+// k_t = 2/7 k_n, mu = 0.5), restitution 0.9 from the material, on a frozen rough base, periodic
+// in x and y; a body-centred lattice block released under vertical gravity for t = 0.1, then
+// tilted. Quantity: the mean x velocity of the flowing grains averaged over the last quarter of
+// the tilted time t_flow.
+struct ChuteResult {
+  double mean_flow;
+  double steps;
+};
+template <class Law>
+ChuteResult chute_flow(Law law, const Material& mat, double fraction, double skin, bool quick, double nudge = 0.0) {
+  using Chute = Dem<Law, VelocityVerlet, Gravity>;
+  // Lattice cells ax = lx / cells_x, ay = ly / cells_y with ax^2 + ay^2 <= 3, so that the
+  // vertical spacing az >= 1 and only the 8 body-centred neighbours touch.
+  // The periodic lengths must hold 3 (2 R_max + skin): the skin dial stops at 0.6 d.
+  // Quick: benchmarks/bench_grain_chute.cpp's CI size with 1200 flowing grains; full: the same
+  // base pattern over twice the length, 2400 flowing grains.
+  const double lx = quick ? 10.0 : 20.0, ly = 5.0;
+  const int base_nx = quick ? 10 : 20, base_ny = 6, cells_x = quick ? 9 : 18, cells_y = 4;
+  const Index flowing = quick ? 1200 : 2400;
+  const double t_settle = 0.1, t_flow = quick ? 1.5 : 3.0;
+  DemSettings s;
+  s.domain = {Vec3::Zero(), Vec3(lx, ly, 40.0), {true, true, false}};
+  s.skin = skin;
+  s.max_overlap_fraction = 0.5;
+  s.time_step = 1e-6;  // replaced below once the grains fix the critical step
+  const double tilt = 26.0 * std::numbers::pi / 180.0;
+  Chute sim({mat}, s, law, VelocityVerlet{}, Gravity{Vec3(0.0, 0.0, -1.0)});
+  const double r = 0.5;
+  for (int j = 0; j < base_ny; ++j)
+    for (int i = 0; i < base_nx; ++i) {
+      Rng rng(1, 0, static_cast<std::uint32_t>(j * base_nx + i));
+      sim.insert({.position = Vec3((i + 0.5) * lx / base_nx, (j + 0.5) * ly / base_ny, 0.5 + 0.4 * rng.uniform()),
+                  .radius = r,
+                  .frozen = true});
+    }
+  const double ax = lx / cells_x, ay = ly / cells_y;
+  const double az = 2.0 * std::sqrt(1.0 - 0.25 * ax * ax - 0.25 * ay * ay);
+  Index placed = 0;
+  for (int k = 0; placed < flowing; ++k)
+    for (int j = 0; j < cells_y && placed < flowing; ++j)
+      for (int i = 0; i < cells_x && placed < flowing; ++i)
+        for (int b = 0; b < 2 && placed < flowing; ++b, ++placed)
+          sim.insert({.position = Vec3((i + 0.5 * b) * ax, (j + 0.5 * b) * ay, 1.9 + (k + 0.5 * b) * az), .radius = r});
+  // nudge: displaces the first flowing grain by that many diameters, to measure how far two
+  // runs that differ by round-off drift apart (the flow is chaotic).
+  if (nudge != 0.0) {
+    const Index first_flowing = static_cast<Index>(base_nx) * base_ny;
+    sim.grains().set_position(first_flowing, sim.grains().position(first_flowing) + Vec3(nudge, 0.0, 0.0));
+    sim.invalidate();
+  }
+  const double dt = fraction * sim.critical_time_step();
+  sim.set_time_step(dt);
+  const auto settle_steps = static_cast<long long>(std::ceil(t_settle / dt));
+  const auto flow_steps = static_cast<long long>(std::ceil(t_flow / dt));
+  sim.run(settle_steps);
+  sim.template force<Gravity>().acceleration = Vec3(std::sin(tilt), 0.0, -std::cos(tilt));
+  const long long samples = 8, first = flow_steps - flow_steps / 4;
+  sim.run(first);
+  double flow = 0.0;
+  const long long chunk = (flow_steps - first) / samples;
+  for (long long k = 0; k < samples; ++k) {
+    sim.run(chunk);
+    double vx = 0.0;
+    Index n = 0;
+    for (Index i = 0; i < sim.grains().size(); ++i)
+      if (!sim.grains().frozen(i)) vx += sim.grains().velocity(i).x(), ++n;
+    flow += vx / static_cast<double>(n);
+  }
+  return {flow / samples, static_cast<double>(settle_steps + flow_steps)};
+}
+
+Material chute_material() {
+  Material mat;
+  mat.density = 1.0;
+  mat.normal_stiffness = 2e5;
+  mat.tangential_stiffness = 2.0 / 7.0 * 2e5;
+  mat.friction = 0.5;
+  mat.restitution = 0.9;
+  // Hertz-Mindlin: E such that the Hertz force at the LSD chute's typical static overlap
+  // delta = m g / k_n equals k_n delta: (4/3) E* sqrt(R*) delta^(3/2) = k_n delta with R* = 1/4.
+  const double m = std::numbers::pi / 6.0, delta = m / 2e5, nu = 0.25;
+  const double e_star = 1.5 * 2e5 / (std::sqrt(0.25) * std::sqrt(delta));
+  mat.youngs_modulus = 2.0 * (1.0 - nu * nu) * e_star;
+  mat.poisson_ratio = nu;
+  return mat;
+}
+
+// The chute's flow is chaotic: two runs that differ by round-off drift apart by several per
+// cent within t_flow. Each setting is therefore an ensemble of `members` runs whose first grain is
+// displaced by k 1e-12 d (k = 0, 1, ...); the result is the ensemble mean with its standard error.
+// Wall times are those of member 0, at 1 and 2 threads (the other members run at 1 thread).
+struct ChuteEnsemble {
+  double mean, sem, steps, wall1, wall2;
+};
+template <class Law>
+ChuteEnsemble chute_ensemble(Law law, const Material& mat, double fraction, double skin, bool quick, int members) {
+  ChuteEnsemble out{0, 0, 0, 0, 0};
+  std::vector<double> flows;
+  for (int k = 0; k < members; ++k) {
+    ChuteResult r;
+    if (k == 0) {
+      r = timed([&] { return chute_flow(law, mat, fraction, skin, quick); }, out.wall1, out.wall2);
+    } else {
+      ScopedThreads one(1);
+      r = chute_flow(law, mat, fraction, skin, quick, 1e-12 * k);
+    }
+    flows.push_back(r.mean_flow);
+    out.steps = r.steps;
+  }
+  for (double f : flows) out.mean += f / members;
+  double var = 0.0;
+  for (double f : flows) var += (f - out.mean) * (f - out.mean) / std::max(1, members - 1);
+  out.sem = std::sqrt(var / members);
+  return out;
+}
+
+// ---- grain family -----------------------------------------------------------------------
+
+// Checks a family's run failed (main returns 1 when any did).
+std::vector<std::string> failures;
+
+void grain_dials(const Options& o) {
+  const double e_set = 0.8;
+  const Material chute_mat = chute_material();
+  const HertzMindlin hm_impact{.max_impact_speed = 2.0};
+  const HertzMindlin hm_chute{.max_impact_speed = 2.0};
+  std::printf("== grain dials%s ==\n", o.quick ? " (quick)" : "");
+
+  const int members = o.quick ? 2 : 4;
+  auto err = [](double x, double ref) { return std::abs(x / ref - 1); };
+  // Standard error of x / ref - 1 from both ensembles' standard errors.
+  auto err_sigma = [](const ChuteEnsemble& x, const ChuteEnsemble& ref) {
+    return std::abs(x.mean / ref.mean) * std::hypot(x.sem / x.mean, ref.sem / ref.mean);
+  };
+
+  // Dial 1: time step as a fraction of the critical step. Reference: the LSD closed form for
+  // the restitution, the finest fraction for Hertz-Mindlin's restitution and for the chute.
+  {
+    std::vector<double> fractions =
+        o.quick ? std::vector<double>{0.95, 0.5, 0.25, 0.1} : std::vector<double>{0.95, 0.7, 0.5, 0.25, 0.1, 0.05};
+    const double finest = fractions.back();
+    struct Row {
+      double f;
+      std::vector<double> lsd, hm;
+      ChuteEnsemble chute;
+    };
+    std::vector<Row> rows;
+    for (double f : fractions) {
+      Row row{f, impact_restitutions(LinearSpringDashpot{}, f, e_set, 0.1),
+              impact_restitutions(hm_impact, f, e_set, 1.0),
+              chute_ensemble(LinearSpringDashpot{}, chute_mat, f, 0.1, o.quick, members)};
+      rows.push_back(row);
+      std::printf("  dt = %.2f dt_crit: chute <v_x> %.5f +- %.5f  %.0f steps %.2f s (1 thr) %.2f s (2 thr)\n", f,
+                  row.chute.mean, row.chute.sem, row.chute.steps, row.chute.wall1, row.chute.wall2);
+    }
+    const Row& ref = rows.back();
+    const double e_hm_ref = summarize(ref.hm, 1.0).mean;
+    io::CsvWriter csv(
+        path(o, "accuracy_cost_grain_timestep.csv"),
+        {"fraction_of_critical", "e_lsd_mean", "err_e_lsd_mean_vs_closed_form", "err_e_lsd_worst_phase_vs_closed_form",
+         "e_hm_mean", "err_e_hm_worst_phase_vs_finest", "chute_mean_vx", "chute_sem", "err_chute_vs_finest",
+         "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
+    for (const Row& r : rows) {
+      const auto lsd = summarize(r.lsd, e_set), hm = summarize(r.hm, e_hm_ref);
+      csv.row({r.f, lsd.mean, err(lsd.mean, e_set), lsd.worst_dev, hm.mean, hm.worst_dev, r.chute.mean, r.chute.sem,
+               err(r.chute.mean, ref.chute.mean), err_sigma(r.chute, ref.chute), r.chute.steps, r.chute.wall1,
+               r.chute.wall2});
+      std::printf(
+          "  dt = %.2f dt_crit: e_LSD %.5f (worst phase %.1e off %.2f) e_HM %.5f (worst phase %.1e off "
+          "finest) chute error %.1e +- %.1e\n",
+          r.f, lsd.mean, lsd.worst_dev, e_set, hm.mean, hm.worst_dev, err(r.chute.mean, ref.chute.mean),
+          err_sigma(r.chute, ref.chute));
+    }
+    // What the run must show (the test suite runs --quick): the phase-averaged LSD restitution
+    // stays within 0.5 % of the closed form at every step (measured <= 0.21 %), and the worst
+    // phase falls to within 1 % of it at the finest step (measured 0.6 % at 0.1 dt_crit).
+    for (const Row& r : rows)
+      if (err(summarize(r.lsd, e_set).mean, e_set) > 5e-3)
+        failures.push_back("LSD mean restitution at f = " + std::to_string(r.f));
+    if (summarize(ref.lsd, e_set).worst_dev > 1e-2)
+      failures.push_back("LSD worst-phase restitution at the finest step");
+    std::printf(
+        "  (reference: e_LSD closed form %.3f; e_HM and chute at dt = %.2f dt_crit; chute: %d-member ensembles)\n",
+        e_set, finest, members);
+    plot_dial(o, "accuracy_cost_grain_timestep", "grain: time step as a fraction of the critical step",
+              {{4, "LSD restitution, worst phase vs closed form"},
+               {6, "HM restitution, worst phase vs finest"},
+               {9, "chute flow vs finest (ensemble mean)"}},
+              12);
+  }
+
+  // Dial 2: contact law, each at 0.25 of its own critical step. Restitution: each against the
+  // set value (the LSD closed form is exact; Hertz-Mindlin's damping maps e approximately).
+  // Chute: the LSD flow against Hertz-Mindlin's (the law with the physical force-overlap curve
+  // taken as the reference); the cost is each law's wall time for the same simulated time.
+  {
+    const double f = 0.25;
+    struct Row {
+      double law;
+      Restitution e;
+      ChuteEnsemble chute;
+    };
+    std::vector<Row> rows;
+    rows.push_back({0, summarize(impact_restitutions(LinearSpringDashpot{}, f, e_set, 0.1), e_set),
+                    chute_ensemble(LinearSpringDashpot{}, chute_mat, f, 0.1, o.quick, members)});
+    rows.push_back({1, summarize(impact_restitutions(hm_impact, f, e_set, 1.0), e_set),
+                    chute_ensemble(hm_chute, chute_mat, f, 0.1, o.quick, members)});
+    const ChuteEnsemble& hm = rows[1].chute;
+    io::CsvWriter csv(
+        path(o, "accuracy_cost_grain_law.csv"),
+        {"law_0lsd_1hm", "e_mean", "err_e_mean_vs_set", "err_e_worst_phase_vs_set", "chute_mean_vx", "chute_sem",
+         "err_chute_vs_hm", "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
+    for (const Row& r : rows) {
+      csv.row({r.law, r.e.mean, err(r.e.mean, e_set), r.e.worst_dev, r.chute.mean, r.chute.sem,
+               err(r.chute.mean, hm.mean), err_sigma(r.chute, hm), r.chute.steps, r.chute.wall1, r.chute.wall2});
+      std::printf(
+          "  law %s at 0.25 dt_crit: e %.5f (set %.2f, worst phase %.1e off) chute <v_x> %.5f +- %.5f (%.1e off HM) "
+          "%.0f steps %.2f s (1 thr) %.2f s (2 thr)\n",
+          r.law == 0 ? "LSD" : "HM ", r.e.mean, e_set, r.e.worst_dev, r.chute.mean, r.chute.sem,
+          err(r.chute.mean, hm.mean), r.chute.steps, r.chute.wall1, r.chute.wall2);
+    }
+    plot_dial(o, "accuracy_cost_grain_law", "grain: LSD (first point) vs Hertz-Mindlin (second)",
+              {{3, "restitution (mean) vs set value"}, {4, "restitution (worst phase) vs set value"}}, 10);
+  }
+
+  // Dial 3: neighbour skin (grain diameters). The list is exact for any skin (it is rebuilt when
+  // a grain has moved half the skin), so the flow may differ only through the order of
+  // summation, which the chaos amplifies; reference: the largest skin. What the skin buys is time.
+  {
+    std::vector<double> skins =
+        o.quick ? std::vector<double>{0.02, 0.1, 0.3} : std::vector<double>{0.01, 0.03, 0.1, 0.3, 0.6};
+    std::vector<ChuteEnsemble> rows;
+    for (double sk : skins) {
+      rows.push_back(chute_ensemble(LinearSpringDashpot{}, chute_mat, 0.25, sk, o.quick, members));
+      std::printf("  skin %.2f d: chute <v_x> %.5f +- %.5f %.2f s (1 thr) %.2f s (2 thr)\n", sk, rows.back().mean,
+                  rows.back().sem, rows.back().wall1, rows.back().wall2);
+    }
+    const ChuteEnsemble& ref = rows.back();
+    io::CsvWriter csv(path(o, "accuracy_cost_grain_skin.csv"),
+                      {"skin_diameters", "chute_mean_vx", "chute_sem", "err_chute_vs_largest_skin", "err_chute_sigma",
+                       "wall_1thread_s", "wall_2threads_s"});
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      csv.row({skins[i], rows[i].mean, rows[i].sem, err(rows[i].mean, ref.mean), err_sigma(rows[i], ref), rows[i].wall1,
+               rows[i].wall2});
+    plot_dial(o, "accuracy_cost_grain_skin", "grain: neighbour skin", {{4, "chute flow vs largest skin"}}, 6);
+  }
+}
+
+// Families not written yet: the gas (stage-2 plume: cells, F_N, time step, equilibrium limit,
+// radial weighting, VHS/VSS) and the coupling (closed forms vs tables, sub-cycles, frozen vs
+// live gas, parcel weight) add their own function here and a line in main. The ejecta study
+// is `ejecta_environment --accuracy-cost`.
+void not_yet(const char* family) { std::printf("== %s dials: not written yet ==\n", family); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come (the runs are long)
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick")
+      o.quick = true;
+    else if (a == "--only" && i + 1 < argc)
+      o.only = argv[++i];
+    else if (a == "--out" && i + 1 < argc)
+      o.out = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n");
+      return 2;
+    }
+  }
+  std::filesystem::create_directories(o.out);
+  time_two_threads = !o.quick;
+  const std::vector<std::pair<std::string, std::function<void(const Options&)>>> families = {
+      {"grain", grain_dials},
+      {"gas", [](const Options&) { not_yet("gas"); }},
+      {"coupling", [](const Options&) { not_yet("coupling"); }},
+  };
+  bool ran = false;
+  for (const auto& [name, run] : families)
+    if (o.only == "all" || o.only == name) run(o), ran = true;
+  if (!ran) {
+    std::fprintf(stderr, "accuracy_cost: unknown family '%s' (grain, gas, coupling, all)\n", o.only.c_str());
+    return 2;
+  }
+  for (const auto& f : failures) std::fprintf(stderr, "accuracy_cost: check failed: %s\n", f.c_str());
+  return failures.empty() ? 0 : 1;
+}
