@@ -279,7 +279,7 @@ void grain_dials(const Options& o) {
   // the restitution, the finest fraction for Hertz-Mindlin's restitution and for the chute.
   {
     std::vector<double> fractions =
-        o.quick ? std::vector<double>{0.95, 0.5, 0.25, 0.1} : std::vector<double>{0.95, 0.7, 0.5, 0.25, 0.1, 0.05};
+        o.quick ? std::vector<double>{0.95, 0.5, 0.25, 0.1} : std::vector<double>{0.95, 0.5, 0.25, 0.1, 0.05};
     const double finest = fractions.back();
     struct Row {
       double f;
@@ -297,33 +297,35 @@ void grain_dials(const Options& o) {
     }
     const Row& ref = rows.back();
     const double e_hm_ref = summarize(ref.hm, 1.0).mean;
-    io::CsvWriter csv(
-        path(o, "accuracy_cost_grain_timestep.csv"),
-        {"fraction_of_critical", "e_lsd_mean", "err_e_lsd_mean_vs_closed_form", "err_e_lsd_worst_phase_vs_closed_form",
-         "e_hm_mean", "err_e_hm_worst_phase_vs_finest", "chute_mean_vx", "chute_sem", "err_chute_vs_finest",
-         "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
-    for (const Row& r : rows) {
-      const auto lsd = summarize(r.lsd, e_set), hm = summarize(r.hm, e_hm_ref);
-      csv.row({r.f, lsd.mean, err(lsd.mean, e_set), lsd.worst_dev, hm.mean, hm.worst_dev, r.chute.mean, r.chute.sem,
-               err(r.chute.mean, ref.chute.mean), err_sigma(r.chute, ref.chute), r.chute.steps, r.chute.wall1,
-               r.chute.wall2});
+    {  // closed (flushed) before gnuplot reads it
+      io::CsvWriter csv(
+          path(o, "accuracy_cost_grain_timestep.csv"),
+          {"fraction_of_critical", "e_lsd_mean", "err_e_lsd_mean_vs_closed_form",
+           "err_e_lsd_worst_phase_vs_closed_form", "e_hm_mean", "err_e_hm_worst_phase_vs_finest", "chute_mean_vx",
+           "chute_sem", "err_chute_vs_finest", "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
+      for (const Row& r : rows) {
+        const auto lsd = summarize(r.lsd, e_set), hm = summarize(r.hm, e_hm_ref);
+        csv.row({r.f, lsd.mean, err(lsd.mean, e_set), lsd.worst_dev, hm.mean, hm.worst_dev, r.chute.mean, r.chute.sem,
+                 err(r.chute.mean, ref.chute.mean), err_sigma(r.chute, ref.chute), r.chute.steps, r.chute.wall1,
+                 r.chute.wall2});
+        std::printf(
+            "  dt = %.2f dt_crit: e_LSD %.5f (worst phase %.1e off %.2f) e_HM %.5f (worst phase %.1e off "
+            "finest) chute error %.1e +- %.1e\n",
+            r.f, lsd.mean, lsd.worst_dev, e_set, hm.mean, hm.worst_dev, err(r.chute.mean, ref.chute.mean),
+            err_sigma(r.chute, ref.chute));
+      }
+      // What the run must show (the test suite runs --quick): the phase-averaged LSD restitution
+      // stays within 0.5 % of the closed form at every step (measured <= 0.21 %), and the worst
+      // phase falls to within 1 % of it at the finest step (measured 0.6 % at 0.1 dt_crit).
+      for (const Row& r : rows)
+        if (err(summarize(r.lsd, e_set).mean, e_set) > 5e-3)
+          failures.push_back("LSD mean restitution at f = " + std::to_string(r.f));
+      if (summarize(ref.lsd, e_set).worst_dev > 1e-2)
+        failures.push_back("LSD worst-phase restitution at the finest step");
       std::printf(
-          "  dt = %.2f dt_crit: e_LSD %.5f (worst phase %.1e off %.2f) e_HM %.5f (worst phase %.1e off "
-          "finest) chute error %.1e +- %.1e\n",
-          r.f, lsd.mean, lsd.worst_dev, e_set, hm.mean, hm.worst_dev, err(r.chute.mean, ref.chute.mean),
-          err_sigma(r.chute, ref.chute));
+          "  (reference: e_LSD closed form %.3f; e_HM and chute at dt = %.2f dt_crit; chute: %d-member ensembles)\n",
+          e_set, finest, members);
     }
-    // What the run must show (the test suite runs --quick): the phase-averaged LSD restitution
-    // stays within 0.5 % of the closed form at every step (measured <= 0.21 %), and the worst
-    // phase falls to within 1 % of it at the finest step (measured 0.6 % at 0.1 dt_crit).
-    for (const Row& r : rows)
-      if (err(summarize(r.lsd, e_set).mean, e_set) > 5e-3)
-        failures.push_back("LSD mean restitution at f = " + std::to_string(r.f));
-    if (summarize(ref.lsd, e_set).worst_dev > 1e-2)
-      failures.push_back("LSD worst-phase restitution at the finest step");
-    std::printf(
-        "  (reference: e_LSD closed form %.3f; e_HM and chute at dt = %.2f dt_crit; chute: %d-member ensembles)\n",
-        e_set, finest, members);
     plot_dial(o, "accuracy_cost_grain_timestep", "grain: time step as a fraction of the critical step",
               {{4, "LSD restitution, worst phase vs closed form"},
                {6, "HM restitution, worst phase vs finest"},
@@ -348,18 +350,20 @@ void grain_dials(const Options& o) {
     rows.push_back({1, summarize(impact_restitutions(hm_impact, f, e_set, 1.0), e_set),
                     chute_ensemble(hm_chute, chute_mat, f, 0.1, o.quick, members)});
     const ChuteEnsemble& hm = rows[1].chute;
-    io::CsvWriter csv(
-        path(o, "accuracy_cost_grain_law.csv"),
-        {"law_0lsd_1hm", "e_mean", "err_e_mean_vs_set", "err_e_worst_phase_vs_set", "chute_mean_vx", "chute_sem",
-         "err_chute_vs_hm", "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
-    for (const Row& r : rows) {
-      csv.row({r.law, r.e.mean, err(r.e.mean, e_set), r.e.worst_dev, r.chute.mean, r.chute.sem,
-               err(r.chute.mean, hm.mean), err_sigma(r.chute, hm), r.chute.steps, r.chute.wall1, r.chute.wall2});
-      std::printf(
-          "  law %s at 0.25 dt_crit: e %.5f (set %.2f, worst phase %.1e off) chute <v_x> %.5f +- %.5f (%.1e off HM) "
-          "%.0f steps %.2f s (1 thr) %.2f s (2 thr)\n",
-          r.law == 0 ? "LSD" : "HM ", r.e.mean, e_set, r.e.worst_dev, r.chute.mean, r.chute.sem,
-          err(r.chute.mean, hm.mean), r.chute.steps, r.chute.wall1, r.chute.wall2);
+    {  // closed (flushed) before gnuplot reads it
+      io::CsvWriter csv(
+          path(o, "accuracy_cost_grain_law.csv"),
+          {"law_0lsd_1hm", "e_mean", "err_e_mean_vs_set", "err_e_worst_phase_vs_set", "chute_mean_vx", "chute_sem",
+           "err_chute_vs_hm", "err_chute_sigma", "steps", "wall_1thread_s", "wall_2threads_s"});
+      for (const Row& r : rows) {
+        csv.row({r.law, r.e.mean, err(r.e.mean, e_set), r.e.worst_dev, r.chute.mean, r.chute.sem,
+                 err(r.chute.mean, hm.mean), err_sigma(r.chute, hm), r.chute.steps, r.chute.wall1, r.chute.wall2});
+        std::printf(
+            "  law %s at 0.25 dt_crit: e %.5f (set %.2f, worst phase %.1e off) chute <v_x> %.5f +- %.5f (%.1e off HM) "
+            "%.0f steps %.2f s (1 thr) %.2f s (2 thr)\n",
+            r.law == 0 ? "LSD" : "HM ", r.e.mean, e_set, r.e.worst_dev, r.chute.mean, r.chute.sem,
+            err(r.chute.mean, hm.mean), r.chute.steps, r.chute.wall1, r.chute.wall2);
+      }
     }
     plot_dial(o, "accuracy_cost_grain_law", "grain: LSD (first point) vs Hertz-Mindlin (second)",
               {{3, "restitution (mean) vs set value"}, {4, "restitution (worst phase) vs set value"}}, 10);
@@ -378,12 +382,14 @@ void grain_dials(const Options& o) {
                   rows.back().sem, rows.back().wall1, rows.back().wall2);
     }
     const ChuteEnsemble& ref = rows.back();
-    io::CsvWriter csv(path(o, "accuracy_cost_grain_skin.csv"),
-                      {"skin_diameters", "chute_mean_vx", "chute_sem", "err_chute_vs_largest_skin", "err_chute_sigma",
-                       "wall_1thread_s", "wall_2threads_s"});
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      csv.row({skins[i], rows[i].mean, rows[i].sem, err(rows[i].mean, ref.mean), err_sigma(rows[i], ref), rows[i].wall1,
-               rows[i].wall2});
+    {  // closed (flushed) before gnuplot reads it
+      io::CsvWriter csv(path(o, "accuracy_cost_grain_skin.csv"),
+                        {"skin_diameters", "chute_mean_vx", "chute_sem", "err_chute_vs_largest_skin", "err_chute_sigma",
+                         "wall_1thread_s", "wall_2threads_s"});
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        csv.row({skins[i], rows[i].mean, rows[i].sem, err(rows[i].mean, ref.mean), err_sigma(rows[i], ref),
+                 rows[i].wall1, rows[i].wall2});
+    }
     plot_dial(o, "accuracy_cost_grain_skin", "grain: neighbour skin", {{4, "chute flow vs largest skin"}}, 6);
   }
 }
