@@ -10,7 +10,8 @@
 //    bounds the gain of one impact to 0.25 % of the rebound speed).
 // The sanitizer build runs the same tests ~10-20x slower: it takes 1e5 steps instead of 1e6
 // (REGOLITH_SANITIZED, set by that preset), which still covers hundreds of impacts.
-// Cost in Release: ~2.3 us a step for these 25 grains, 2.4e6 steps over the two cases.
+// Cost in Release: ~2.3 us a step for these 25 grains, 2.5e6 steps over the two cases (~6 s
+// CPU; 2.5e5 steps under the sanitizer).
 #include <doctest/doctest.h>
 
 #include "regolith_test.hpp"
