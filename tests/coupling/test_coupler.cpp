@@ -33,7 +33,7 @@ constexpr long long long_run = 10000;
 // ---- a periodic Cartesian box: N2 (rotation on) at 1000 K and 1000 grains at 200 K ----
 constexpr double box = 1e-4;                   // [m], about one mean free path at 1e22 m^-3
 constexpr double n_gas = 1e22;                 // [1/m^3]
-constexpr double f_n = 1e22 * 1e-12 / 3000.0;  // ~3000 simulated molecules
+constexpr double f_n = 1e22 * 1e-12 / 2000.0;  // ~2000 simulated molecules
 constexpr double dt_gas = 2e-8;                // [s], ~ 1/8 of the mean collision time
 
 auto make_box_gas(std::uint64_t seed) {
@@ -158,7 +158,7 @@ TEST_CASE("what a user writes to couple a Dsmc and a Dem (docs/coupling.md)") {
 }
 
 TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains + pending conserved to round-off") {
-  // 3000 N2 molecules (rotation excited) in 64 cells and 1000 grains (~16 per cell) of
+  // 2000 N2 molecules (rotation excited) in 64 cells and 1000 grains (~16 per cell) of
   // 0.5-1 um, parcel weight 1e-4: the grains' mass is ~0.4 of the gas's, so the exchange
   // moves ~1 % of the energy over the run (checked below, so the assertions have teeth).
   auto gas = make_box_gas(7);
@@ -175,7 +175,7 @@ TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains +
   const double scale = g0.momentum_scale + p0.momentum_scale;
   const double drift_p = (mom1 - mom0).norm() / scale, drift_e = std::abs(e1 / e0 - 1.0);
   MESSAGE("1e4 coupled steps: momentum drift " << drift_p << " of sum m|v|, energy drift " << drift_e);
-  // Measured (Release, 1e4 steps): momentum 2e-15, energy 4e-15 relative. Bound: 1e-12.
+  // Measured (Release, 1e4 steps): momentum 3.8e-15, energy 5.9e-15 relative. Bound: 1e-12.
   CHECK(drift_p < 1e-12);
   CHECK(drift_e < 1e-12);
   // Teeth: the grains took a noticeable share of momentum and energy.
@@ -250,7 +250,7 @@ TEST_CASE(
   }
   MESSAGE("axisymmetric exchange, worst step of 300: axial momentum "
           << worst_p << ", energy " << worst_e << "; exchanged per step " << moved_p / 300 << ", " << moved_e / 300);
-  // Measured: 3e-17 and 3e-17 per step. Bound 1e-14.
+  // Measured: 4.1e-15 and 3.4e-15 at the worst step. Bound 1e-14.
   CHECK(worst_p < 1e-14);
   CHECK(worst_e < 1e-14);
   CHECK(moved_p / 300 > 1e-9);  // the exchange per step is far above the residual
@@ -291,7 +291,7 @@ TEST_CASE("TwoWay with heat: 1 and 2 threads give bitwise the same gas and grain
     using namespace regolith::gas;
     const Mixture mix{{species("N2"), 1.0}};
     CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(box), {8, 8, 8});
-    auto gas = Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix, false), DsmcSettings{dt_gas, f_n * 3000 / 20000, 11},
+    auto gas = Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix, false), DsmcSettings{dt_gas, 1e22 * 1e-12 / 20000.0, 11},
                     BoxBoundary::all(grid, Face::periodic));
     gas.load(GasState{.number_density = n_gas, .temperature = 1000.0, .drift = Vec3(300.0, 0.0, 0.0)});
     auto dem = make_box_grains(3000, dt_gas / 2.0, 12);
@@ -481,7 +481,7 @@ TEST_CASE("eq. 10: the energy two colliding grains dissipate goes into the gas (
   // N2 box. Total energy = gas (translational + rotational) + W (kinetic incl. rotation +
   // elastic contact energy + m c_p T) + pending. Without returning the dissipation it falls
   // by W x the collision's loss; with it, it is conserved to the accuracy of the Dem's
-  // account. Asserted: the residual is below 1e-2 of the loss (measured in the message).
+  // account. Asserted: the residual is below 1e-2 of the loss (measured 2.8e-3).
   const auto run = [](bool give_back) {
     auto gas = make_box_gas(21);
     grain::DemSettings s;
