@@ -284,6 +284,21 @@ TEST_CASE("OneWay leaves the gas bitwise as a run without grains; Uncoupled leav
   }
 }
 
+TEST_CASE("the grains may read the gas's time averages (DsmcMeanView) instead of its instantaneous moments") {
+  auto gas = make_box_gas(5);
+  auto dem = make_box_grains(100, dt_gas, 6);
+  gas.start_sampling(2);
+  using Gas = decltype(gas);
+  coupling::Coupler<Gas, BoxDem, coupling::TwoWay<>, gas::DsmcMeanView<Gas>> coupled(
+      gas, dem, coupling::TwoWay<>{.settings = {.parcel_weight = parcel}});
+  // Before the first completed batch the view has no state: its error comes through.
+  CHECK_THROWS_AS(coupled.step(), invalid_argument);
+  gas.run(2);
+  coupled.run(4);
+  CHECK(coupled.ledger().kicks + coupled.ledger().outside + coupled.ledger().in_empty_cells == 400u);
+  CHECK(coupled.ledger().kicks > 300u);
+}
+
 TEST_CASE("TwoWay with heat: 1 and 2 threads give bitwise the same gas and grains") {
   // Above the parallel thresholds: 3000 grains (> 2048), ~20000 molecules (> 16384).
   const auto run = [](int threads) {

@@ -174,14 +174,23 @@ void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std:
     }
   }
   const auto ntodo = static_cast<std::int64_t>(ws.todo.size());
+  std::int64_t bad_cell = ntodo;  // a view that throws (e.g. no sampling batch yet): rethrown below
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 16) if (ntodo > parallel_cells)
+#pragma omp parallel for schedule(dynamic, 16) reduction(min : bad_cell) if (ntodo > parallel_cells)
 #endif
   for (std::int64_t t = 0; t < ntodo; ++t) {
     const std::uint32_t c = ws.todo[static_cast<std::size_t>(t)];
-    const gas::CellState s = view.state(c);  // c < cell_count: cannot throw
-    ws.usable[c] = !s.empty() && s.number_density > 0.0 && s.temperature > 0.0 && s.molecular_mass > 0.0;
-    ws.gas[c] = LocalGas{s.number_density, s.temperature, s.molecular_mass, s.velocity, s.internal_dof};
+    try {
+      const gas::CellState s = view.state(c);
+      ws.usable[c] = !s.empty() && s.number_density > 0.0 && s.temperature > 0.0 && s.molecular_mass > 0.0;
+      ws.gas[c] = LocalGas{s.number_density, s.temperature, s.molecular_mass, s.velocity, s.internal_dof};
+    } catch (...) {
+      bad_cell = std::min(bad_cell, t);
+    }
+  }
+  if (bad_cell < ntodo) {
+    for (std::int64_t t = 0; t < ntodo; ++t) ws.stamp[ws.todo[static_cast<std::size_t>(t)]] = 0;  // not read
+    (void)view.state(ws.todo[static_cast<std::size_t>(bad_cell)]);  // throws its error, serially
   }
   // Force and heat per grain (independent; a bad input is rethrown below, outside the region).
   const double alpha = scheme.settings.accommodation;
