@@ -225,13 +225,14 @@ TEST_CASE(
   // and the same for the energy (gas translational + rotational, F_N w_c weighted; grains
   // W (m v^2/2 + m c_p T); pending energy owed to the gas), to round-off relative to the
   // gas's sum F_N w_c m |v| and to the total energy (the grains' m c_p T is 14 times the gas
-  // energy here, and its sum's round-off is the largest term), at every one of 300 steps of
+  // energy here, and its sum's round-off is the largest term), at every one of 303 steps of
   // 3 DEM sub-steps.
   auto gas = make_cylinder_gas();
   auto dem = make_cylinder_grains(1000, 1e-6 / 3.0);
   coupling::Coupler coupled(gas, dem, coupling::TwoWay<coupling::WithHeat>{});
   double worst_p = 0.0, worst_e = 0.0, moved_p = 0.0, moved_e = 0.0;
-  for (int step = 0; step < 300; ++step) {
+  const int steps = static_cast<int>(long_run / 33);  // 303 (30 under the sanitizers)
+  for (int step = 0; step < steps; ++step) {
     const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, 1.0);
     const coupling::CellSource o0 = coupled.owed();
     coupled.advance_grains();
@@ -244,19 +245,37 @@ TEST_CASE(
     const double re = (g1.energy - g0.energy) + (p1.energy - p0.energy) - (o2.grain_energy - o0.grain_energy);
     worst_p = std::max(worst_p, std::abs(rp) / g0.momentum_scale);
     worst_e = std::max(worst_e, std::abs(re) / (g0.energy + p0.energy));
-    moved_p += std::abs(p1.momentum.x() - p0.momentum.x()) / g0.momentum_scale;
-    moved_e += std::abs(p1.energy - p0.energy) / g0.energy;
+    moved_p += std::abs(p1.momentum.x() - p0.momentum.x()) / g0.momentum_scale / steps;
+    moved_e += std::abs(p1.energy - p0.energy) / g0.energy / steps;
     coupled.advance_gas();
   }
-  MESSAGE("axisymmetric exchange, worst step of 300: axial momentum "
-          << worst_p << ", energy " << worst_e << "; exchanged per step " << moved_p / 300 << ", " << moved_e / 300);
+  MESSAGE("axisymmetric exchange, worst of " << steps << " steps: axial momentum " << worst_p << ", energy " << worst_e
+                                             << "; exchanged per step " << moved_p << ", " << moved_e);
   // Measured: 4.1e-15 and 3.4e-15 at the worst step. Bound 1e-14.
   CHECK(worst_p < 1e-14);
   CHECK(worst_e < 1e-14);
-  CHECK(moved_p / 300 > 1e-9);  // the exchange per step is far above the residual
-  CHECK(moved_e / 300 > 1e-9);
+  CHECK(moved_p > 1e-8);  // the exchange per step (measured 4.5e-7, 7.1e-7) is far above the residual
+  CHECK(moved_e > 1e-8);
   CHECK(coupled.ledger().sub_steps == 3);
   CHECK(coupled.ledger().kicks > 0u);
+}
+
+TEST_CASE("one kick per gas step (kick_every = 0, the reference's eq. 6) is as exact, with fewer kicks") {
+  auto gas = make_box_gas(17);
+  auto dem = make_box_grains(500, dt_gas / 4.0, 18);
+  coupling::Coupler coupled(
+      gas, dem, coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = parcel, .kick_every = 0}});
+  const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, parcel);
+  coupled.run(200, [](auto& c) { wrap_grains(c.dem()); });
+  const Totals g1 = gas_totals(gas), p1 = grain_totals(dem, parcel);
+  const coupling::CellSource owed = coupled.owed();
+  const double scale = g0.momentum_scale + p0.momentum_scale;
+  CHECK((g1.momentum + p1.momentum + owed.impulse - g0.momentum - p0.momentum).norm() < 1e-13 * scale);
+  CHECK(std::abs((g1.energy + p1.energy - owed.grain_energy) / (g0.energy + p0.energy) - 1.0) < 1e-13);
+  CHECK((p1.momentum - p0.momentum).norm() > 1e-6 * scale);  // the grains did take momentum
+  CHECK(coupled.ledger().sub_steps == 4);
+  CHECK(coupled.ledger().kicks == 500u * 200u);  // one per grain and gas step, not four
+  CHECK(dem.step_count() == 800);
 }
 
 TEST_CASE("OneWay leaves the gas bitwise as a run without grains; Uncoupled leaves the grains as a bare Dem run") {
