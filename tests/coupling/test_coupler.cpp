@@ -145,16 +145,23 @@ constexpr double parcel = 1e-4;  // real grains per simulated grain: grains' mas
 TEST_CASE("what a user writes to couple a Dsmc and a Dem (docs/coupling.md)") {
   using namespace regolith;
   // -- the lines of docs/coupling.md --
-  auto gas = make_box_gas(1);               // any gas::Dsmc, loaded
-  auto dem = make_box_grains(50, 1e-8, 2);  // any grain::Dem; its step is the bound
+  const gas::Mixture n2{{gas::species("N2"), 1.0}};
+  const gas::CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(1e-4), {4, 4, 4});
+  gas::Dsmc gas(grid, n2, gas::Vhs(n2), gas::LarsenBorgnakke(n2, false), gas::DsmcSettings{2e-8, 5e6, 1},
+                gas::BoxBoundary::all(grid, gas::Face::periodic));
+  gas.load({.number_density = 1e22, .temperature = 1000.0, .drift = Vec3(300.0, 0.0, 0.0)});
+  grain::Dem<grain::NoContact> dem({grain::Material::lunar_regolith()},
+                                   {.time_step = 1e-8, .domain = {Vec3::Zero(), Vec3::Constant(1e-4)}});
+  dem.insert({.position = Vec3::Constant(5e-5), .velocity = Vec3(0.0, 50.0, 0.0), .radius = 1e-6});
   coupling::Coupler coupled(gas, dem, coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = 1e-4}});
-  coupled.run(20, [](const auto& c) { (void)c.ledger(); });  // 20 gas steps, 2 DEM sub-steps each
+  coupled.run(20, [](auto& c) { (void)c.ledger().kicks; });  // 20 gas steps of 2 DEM sub-steps
   // -- end --
   CHECK(coupled.ledger().steps == 20);
   CHECK(coupled.ledger().sub_steps == 2);
-  CHECK(coupled.ledger().kicks + coupled.ledger().outside == 50u * 40u);  // (no wrap here: some leave the box)
-  CHECK(dem.time() == rel(20 * dt_gas, 1e-12));
-  CHECK(gas.time() == rel(20 * dt_gas, 1e-12));
+  CHECK(coupled.ledger().kicks == 40u);
+  CHECK(dem.time() == rel(20 * 2e-8, 1e-12));
+  CHECK(gas.time() == rel(20 * 2e-8, 1e-12));
+  CHECK(dem.grains().velocity(0).x() > 0.0);  // dragged along the gas drift
 }
 
 TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains + pending conserved to round-off") {
