@@ -33,7 +33,7 @@ constexpr long long long_run = 10000;
 // ---- a periodic Cartesian box: N2 (rotation on) at 1000 K and 1000 grains at 200 K ----
 constexpr double box = 1e-4;                   // [m], about one mean free path at 1e22 m^-3
 constexpr double n_gas = 1e22;                 // [1/m^3]
-constexpr double f_n = 1e22 * 1e-12 / 3000.0;  // ~3000 simulated molecules
+constexpr double f_n = 1e22 * 1e-12 / 2000.0;  // ~2000 simulated molecules
 constexpr double dt_gas = 2e-8;                // [s], ~ 1/8 of the mean collision time
 
 auto make_box_gas(std::uint64_t seed) {
@@ -145,20 +145,27 @@ constexpr double parcel = 1e-4;  // real grains per simulated grain: grains' mas
 TEST_CASE("what a user writes to couple a Dsmc and a Dem (docs/coupling.md)") {
   using namespace regolith;
   // -- the lines of docs/coupling.md --
-  auto gas = make_box_gas(1);               // any gas::Dsmc, loaded
-  auto dem = make_box_grains(50, 1e-8, 2);  // any grain::Dem; its step is the bound
+  const gas::Mixture n2{{gas::species("N2"), 1.0}};
+  const gas::CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(1e-4), {4, 4, 4});
+  gas::Dsmc gas(grid, n2, gas::Vhs(n2), gas::LarsenBorgnakke(n2, false), gas::DsmcSettings{2e-8, 5e6, 1},
+                gas::BoxBoundary::all(grid, gas::Face::periodic));
+  gas.load({.number_density = 1e22, .temperature = 1000.0, .drift = Vec3(300.0, 0.0, 0.0)});
+  grain::Dem<grain::NoContact> dem({grain::Material::lunar_regolith()},
+                                   {.time_step = 1e-8, .domain = {Vec3::Zero(), Vec3::Constant(1e-4)}});
+  dem.insert({.position = Vec3::Constant(5e-5), .velocity = Vec3(0.0, 50.0, 0.0), .radius = 1e-6});
   coupling::Coupler coupled(gas, dem, coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = 1e-4}});
-  coupled.run(20, [](const auto& c) { (void)c.ledger(); });  // 20 gas steps, 2 DEM sub-steps each
+  coupled.run(20, [](auto& c) { (void)c.ledger().kicks; });  // 20 gas steps of 2 DEM sub-steps
   // -- end --
   CHECK(coupled.ledger().steps == 20);
   CHECK(coupled.ledger().sub_steps == 2);
-  CHECK(coupled.ledger().kicks + coupled.ledger().outside == 50u * 40u);  // (no wrap here: some leave the box)
-  CHECK(dem.time() == rel(20 * dt_gas, 1e-12));
-  CHECK(gas.time() == rel(20 * dt_gas, 1e-12));
+  CHECK(coupled.ledger().kicks == 40u);
+  CHECK(dem.time() == rel(20 * 2e-8, 1e-12));
+  CHECK(gas.time() == rel(20 * 2e-8, 1e-12));
+  CHECK(dem.grains().velocity(0).x() > 0.0);  // dragged along the gas drift
 }
 
 TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains + pending conserved to round-off") {
-  // 3000 N2 molecules (rotation excited) in 64 cells and 1000 grains (~16 per cell) of
+  // 2000 N2 molecules (rotation excited) in 64 cells and 1000 grains (~16 per cell) of
   // 0.5-1 um, parcel weight 1e-4: the grains' mass is ~0.4 of the gas's, so the exchange
   // moves ~1 % of the energy over the run (checked below, so the assertions have teeth).
   auto gas = make_box_gas(7);
@@ -175,7 +182,7 @@ TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains +
   const double scale = g0.momentum_scale + p0.momentum_scale;
   const double drift_p = (mom1 - mom0).norm() / scale, drift_e = std::abs(e1 / e0 - 1.0);
   MESSAGE("1e4 coupled steps: momentum drift " << drift_p << " of sum m|v|, energy drift " << drift_e);
-  // Measured (Release, 1e4 steps): momentum 2e-15, energy 4e-15 relative. Bound: 1e-12.
+  // Measured (Release, 1e4 steps): momentum 3.8e-15, energy 5.9e-15 relative. Bound: 1e-12.
   CHECK(drift_p < 1e-12);
   CHECK(drift_e < 1e-12);
   // Teeth: the grains took a noticeable share of momentum and energy.
@@ -225,13 +232,14 @@ TEST_CASE(
   // and the same for the energy (gas translational + rotational, F_N w_c weighted; grains
   // W (m v^2/2 + m c_p T); pending energy owed to the gas), to round-off relative to the
   // gas's sum F_N w_c m |v| and to the total energy (the grains' m c_p T is 14 times the gas
-  // energy here, and its sum's round-off is the largest term), at every one of 300 steps of
+  // energy here, and its sum's round-off is the largest term), at every one of 303 steps of
   // 3 DEM sub-steps.
   auto gas = make_cylinder_gas();
   auto dem = make_cylinder_grains(1000, 1e-6 / 3.0);
   coupling::Coupler coupled(gas, dem, coupling::TwoWay<coupling::WithHeat>{});
   double worst_p = 0.0, worst_e = 0.0, moved_p = 0.0, moved_e = 0.0;
-  for (int step = 0; step < 300; ++step) {
+  const int steps = static_cast<int>(long_run / 33);  // 303 (30 under the sanitizers)
+  for (int step = 0; step < steps; ++step) {
     const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, 1.0);
     const coupling::CellSource o0 = coupled.owed();
     coupled.advance_grains();
@@ -244,19 +252,37 @@ TEST_CASE(
     const double re = (g1.energy - g0.energy) + (p1.energy - p0.energy) - (o2.grain_energy - o0.grain_energy);
     worst_p = std::max(worst_p, std::abs(rp) / g0.momentum_scale);
     worst_e = std::max(worst_e, std::abs(re) / (g0.energy + p0.energy));
-    moved_p += std::abs(p1.momentum.x() - p0.momentum.x()) / g0.momentum_scale;
-    moved_e += std::abs(p1.energy - p0.energy) / g0.energy;
+    moved_p += std::abs(p1.momentum.x() - p0.momentum.x()) / g0.momentum_scale / steps;
+    moved_e += std::abs(p1.energy - p0.energy) / g0.energy / steps;
     coupled.advance_gas();
   }
-  MESSAGE("axisymmetric exchange, worst step of 300: axial momentum "
-          << worst_p << ", energy " << worst_e << "; exchanged per step " << moved_p / 300 << ", " << moved_e / 300);
-  // Measured: 3e-17 and 3e-17 per step. Bound 1e-14.
+  MESSAGE("axisymmetric exchange, worst of " << steps << " steps: axial momentum " << worst_p << ", energy " << worst_e
+                                             << "; exchanged per step " << moved_p << ", " << moved_e);
+  // Measured: 4.1e-15 and 3.4e-15 at the worst step. Bound 1e-14.
   CHECK(worst_p < 1e-14);
   CHECK(worst_e < 1e-14);
-  CHECK(moved_p / 300 > 1e-9);  // the exchange per step is far above the residual
-  CHECK(moved_e / 300 > 1e-9);
+  CHECK(moved_p > 1e-8);  // the exchange per step (measured 4.5e-7, 7.1e-7) is far above the residual
+  CHECK(moved_e > 1e-8);
   CHECK(coupled.ledger().sub_steps == 3);
   CHECK(coupled.ledger().kicks > 0u);
+}
+
+TEST_CASE("one kick per gas step (kick_every = 0, the reference's eq. 6) is as exact, with fewer kicks") {
+  auto gas = make_box_gas(17);
+  auto dem = make_box_grains(500, dt_gas / 4.0, 18);
+  coupling::Coupler coupled(
+      gas, dem, coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = parcel, .kick_every = 0}});
+  const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, parcel);
+  coupled.run(200, [](auto& c) { wrap_grains(c.dem()); });
+  const Totals g1 = gas_totals(gas), p1 = grain_totals(dem, parcel);
+  const coupling::CellSource owed = coupled.owed();
+  const double scale = g0.momentum_scale + p0.momentum_scale;
+  CHECK((g1.momentum + p1.momentum + owed.impulse - g0.momentum - p0.momentum).norm() < 1e-13 * scale);
+  CHECK(std::abs((g1.energy + p1.energy - owed.grain_energy) / (g0.energy + p0.energy) - 1.0) < 1e-13);
+  CHECK((p1.momentum - p0.momentum).norm() > 1e-6 * scale);  // the grains did take momentum
+  CHECK(coupled.ledger().sub_steps == 4);
+  CHECK(coupled.ledger().kicks == 500u * 200u);  // one per grain and gas step, not four
+  CHECK(dem.step_count() == 800);
 }
 
 TEST_CASE("OneWay leaves the gas bitwise as a run without grains; Uncoupled leaves the grains as a bare Dem run") {
@@ -284,6 +310,21 @@ TEST_CASE("OneWay leaves the gas bitwise as a run without grains; Uncoupled leav
   }
 }
 
+TEST_CASE("the grains may read the gas's time averages (DsmcMeanView) instead of its instantaneous moments") {
+  auto gas = make_box_gas(5);
+  auto dem = make_box_grains(100, dt_gas, 6);
+  gas.start_sampling(2);
+  using Gas = decltype(gas);
+  coupling::Coupler<Gas, BoxDem, coupling::TwoWay<>, gas::DsmcMeanView<Gas>> coupled(
+      gas, dem, coupling::TwoWay<>{.settings = {.parcel_weight = parcel}});
+  // Before the first completed batch the view has no state: its error comes through.
+  CHECK_THROWS_AS(coupled.step(), invalid_argument);
+  gas.run(2);
+  coupled.run(4);
+  CHECK(coupled.ledger().kicks + coupled.ledger().outside + coupled.ledger().in_empty_cells == 400u);
+  CHECK(coupled.ledger().kicks > 300u);
+}
+
 TEST_CASE("TwoWay with heat: 1 and 2 threads give bitwise the same gas and grains") {
   // Above the parallel thresholds: 3000 grains (> 2048), ~20000 molecules (> 16384).
   const auto run = [](int threads) {
@@ -291,7 +332,7 @@ TEST_CASE("TwoWay with heat: 1 and 2 threads give bitwise the same gas and grain
     using namespace regolith::gas;
     const Mixture mix{{species("N2"), 1.0}};
     CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(box), {8, 8, 8});
-    auto gas = Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix, false), DsmcSettings{dt_gas, f_n * 3000 / 20000, 11},
+    auto gas = Dsmc(grid, mix, Vhs(mix), LarsenBorgnakke(mix, false), DsmcSettings{dt_gas, 1e22 * 1e-12 / 20000.0, 11},
                     BoxBoundary::all(grid, Face::periodic));
     gas.load(GasState{.number_density = n_gas, .temperature = 1000.0, .drift = Vec3(300.0, 0.0, 0.0)});
     auto dem = make_box_grains(3000, dt_gas / 2.0, 12);
@@ -481,7 +522,7 @@ TEST_CASE("eq. 10: the energy two colliding grains dissipate goes into the gas (
   // N2 box. Total energy = gas (translational + rotational) + W (kinetic incl. rotation +
   // elastic contact energy + m c_p T) + pending. Without returning the dissipation it falls
   // by W x the collision's loss; with it, it is conserved to the accuracy of the Dem's
-  // account. Asserted: the residual is below 1e-2 of the loss (measured in the message).
+  // account. Asserted: the residual is below 1e-2 of the loss (measured 2.8e-3).
   const auto run = [](bool give_back) {
     auto gas = make_box_gas(21);
     grain::DemSettings s;
