@@ -50,6 +50,9 @@ struct Options {
   std::uint64_t seed = 2026;
   std::string out = "gas_grain_relaxation";
   bool quick = false;
+  int sub_steps = 1;   // DEM steps per gas step (the accuracy-cost dial)
+  int kick_every = 1;  // kick before every n-th sub-step; 0: once per gas step
+  bool table = false;  // TabulatedSphere instead of the closed forms
 };
 
 Options parse(int argc, char** argv) {
@@ -60,6 +63,10 @@ Options parse(int argc, char** argv) {
       o.quick = true;
       o.molecules = 500;
       o.dt = 1e-7;
+      continue;
+    }
+    if (k == "--table") {
+      o.table = true;
       continue;
     }
     if (i + 1 >= argc) throw invalid_argument("option " + k + " needs a value");
@@ -76,13 +83,21 @@ Options parse(int argc, char** argv) {
       o.seed = std::strtoull(v, nullptr, 10);
     else if (k == "--out")
       o.out = v;
+    else if (k == "--sub-steps")
+      o.sub_steps = std::atoi(v);
+    else if (k == "--kick-every")
+      o.kick_every = std::atoi(v);
     else
-      throw invalid_argument("unknown option " + k + " (known: --quick --molecules --dt --end --every --seed --out)");
+      throw invalid_argument(
+          "unknown option " + k +
+          " (known: --quick --molecules --dt --end --every --seed --out --sub-steps --kick-every --table)");
   }
   require_in_range("--molecules", static_cast<double>(o.molecules), 2.0, 1e8);
   require_positive("--dt [s]", o.dt);
   require_positive("--end [s]", o.end);
   require_positive("--every [s]", o.every);
+  require_count("--sub-steps", o.sub_steps, 1, 1 << 20);
+  require_count("--kick-every", o.kick_every, 0, 1 << 20);
   return o;
 }
 
@@ -90,6 +105,7 @@ struct Row {
   double time, grain_vx, grain_vy, grain_t, gas_ux, gas_uy, gas_t, gas_t_tr, gas_t_rot;
 };
 
+template <class Sphere>
 int run(const Options& opt) {
   using namespace regolith::gas;
   namespace cp = regolith::coupling;
@@ -140,17 +156,11 @@ int run(const Options& opt) {
   // sets no stability bound below dt), the kick goes into the cell's CellSource (parcel
   // weight W) and the gas takes its exact back-reaction; then the gas steps ----
   const double m_p = dem.grains().mass(0);
-  cp::Coupler coupled(sim, dem, cp::TwoWay<cp::WithHeat>{.settings = {.parcel_weight = parcel}});
+  cp::Coupler coupled(
+      sim, dem,
+      cp::TwoWay<cp::WithHeat, Sphere>{
+          .settings = {.parcel_weight = parcel, .sub_steps = opt.sub_steps, .kick_every = opt.kick_every}});
   const DsmcView view(sim);
-  // A NoContact Dem never rebuilds its (empty) list, and the rebuild is what wraps periodic
-  // positions: wrap the grain into the box after each step (it moves ~1 um per 2 ns step).
-  auto wrap = [&](auto&) {
-    Vec3 x = dem.grains().position(0);
-    for (int d = 0; d < 3; ++d) x[d] -= length * std::floor(x[d] / length);
-    dem.grains().set_position(0, x);
-    dem.invalidate();
-  };
-
   // Momentum and energy of gas + grain parcel (real quantities): the exchange conserves them
   // to round-off, the collisions too.
   auto totals = [&]() {
@@ -227,7 +237,7 @@ int run(const Options& opt) {
   std::fflush(stdout);
   Progress progress(static_cast<double>(steps), "gas_grain_relaxation", "steps");
   for (long long r = 0; r < rows; ++r) {
-    coupled.run(steps_per_row, wrap);
+    coupled.run(steps_per_row);
     record();
     progress.update(static_cast<double>((r + 1) * steps_per_row));
   }
@@ -332,7 +342,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    return run(opt);
+    return opt.table ? run<coupling::TabulatedSphere>(opt) : run<coupling::FreeMolecularSphere>(opt);
   } catch (const std::exception& e) {  // e.g. a regolith::numerical_error of the run
     std::fprintf(stderr, "%s\n", e.what());
     return 3;
