@@ -10,6 +10,7 @@
 #include "regolith/gas/free_molecular_flows.hpp"
 #include "regolith/gas/gas_field.hpp"
 #include "regolith/gas/gas_view.hpp"
+#include "regolith/gas/graded_grid.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/gas/inflow.hpp"
 #include "regolith/gas/internal.hpp"

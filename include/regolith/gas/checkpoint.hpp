@@ -57,6 +57,7 @@
 #include "regolith/gas/boundary.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
+#include "regolith/gas/graded_grid.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/gas/inflow.hpp"
 #include "regolith/gas/internal.hpp"
@@ -215,6 +216,8 @@ std::string policy_name() {
     return "CartesianGrid2";
   else if constexpr (std::is_same_v<T, AxisymmetricGrid>)
     return "AxisymmetricGrid";
+  else if constexpr (std::is_same_v<T, GradedAxisymmetricGrid>)
+    return "GradedAxisymmetricGrid";
   else if constexpr (std::is_same_v<T, HardSphere>)
     return "HardSphere";
   else if constexpr (std::is_same_v<T, Vhs>)
@@ -550,6 +553,10 @@ struct CheckpointAccess {
       volumes[2 * c + 1] = sim.weight_factor(c);
     }
     f.add_digest("grid cell volumes and weight factors", volumes);
+    if constexpr (requires { g.axial_edges(); }) {  // a graded grid: its edges
+      f.add_digest("grid axial edges [m]", g.axial_edges());
+      f.add_digest("grid radial edges [m]", g.radial_edges());
+    }
 
     const auto ns = sim.mixture_.size();
     f.add("species count", static_cast<long long>(ns));

@@ -12,7 +12,8 @@
 //
 // Open flows (DSMC gas II): sources (DiskInflow) emit at the start of a step and their
 // molecules fly a random fraction of the step; molecule boundaries (BoxWalls) see every
-// molecule after its flight; on an AxisymmetricGrid the flight is axisymmetric_move and,
+// molecule after its flight; on an AxisymmetricGrid (or a GradedAxisymmetricGrid,
+// graded_grid.hpp) the flight is axisymmetric_move and,
 // with radial weighting, a molecule whose cell weight changes from w1 to w2 is cloned or
 // removed (expected copies w1/w2; clones are appended in molecule order). Cell volumes seen
 // by collisions and sampling are V_c / w_c, so F_N w_c is the weight of a cell's molecules.
@@ -529,9 +530,20 @@ class Dsmc {
         return false;
       const int nx = grid_.cells()[0], nr = grid_.cells()[1];
       std::vector<double> edges(static_cast<std::size_t>(nr) + 1), weights(static_cast<std::size_t>(nr));
-      for (int j = 0; j <= nr; ++j) edges[static_cast<std::size_t>(j)] = j * grid_.radial_spacing();
-      for (int j = 0; j < nr; ++j)
-        weights[static_cast<std::size_t>(j)] = grid_.weight_factor(static_cast<std::uint32_t>(j * nx));
+      if constexpr (requires { grid_.radial_edges(); }) {
+        // Graded grid: its radial edges, and the weights of the axial layer the disk emits
+        // into (the cell just inside its plane along the normal; weights may vary axially).
+        edges = grid_.radial_edges();
+        const auto& ax = grid_.axial_edges();
+        const double inside = c[0] + nrm[0] * 1e-9 * (ax.back() - ax.front());
+        const int i = grid_.axial_index(grid_.cell_of(inside, 0.0, 0.0));
+        for (int j = 0; j < nr; ++j)
+          weights[static_cast<std::size_t>(j)] = grid_.weight_factor(static_cast<std::uint32_t>(i + j * nx));
+      } else {
+        for (int j = 0; j <= nr; ++j) edges[static_cast<std::size_t>(j)] = j * grid_.radial_spacing();
+        for (int j = 0; j < nr; ++j)
+          weights[static_cast<std::size_t>(j)] = grid_.weight_factor(static_cast<std::uint32_t>(j * nx));
+      }
       source.set_radial_weights(edges, weights);
       return true;
     } else {

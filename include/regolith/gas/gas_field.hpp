@@ -11,17 +11,20 @@
 //   offset   0  8 bytes   magic "RGLTGASF"
 //            8  u32       format version (1)
 //           12  u32       byte-order marker 0x01020304
-//           16  u32       grid kind (0 CartesianGrid3, 1 CartesianGrid2, 2 AxisymmetricGrid)
-//           20  u32       flags (bit 0: radial weighting of the axisymmetric grid)
+//           16  u32       grid kind (0 CartesianGrid3, 1 CartesianGrid2, 2 AxisymmetricGrid,
+//                         3 GradedAxisymmetricGrid)
+//           20  u32       flags (kind 2, bit 0: radial weighting; kind 3: the Weighting, 0-3)
 //           24  8 f64     grid numbers (Cartesian3: lower xyz, upper xyz; Cartesian2: lower xy,
-//                         -, upper xy, -, depth; axisymmetric: x0, x1, r_max, w_min)
+//                         -, upper xy, -, depth; axisymmetric and graded: x0, x1, r_max, w_min)
 //           88  3 i32     cells along each axis
 //          100  u32       cell count
 //          104  u32       species count S
 //          108  u32       column count (11 + S)
 //          112  u64       payload bytes (8 x cells x columns)
-//          120  payload   the columns, as stored
-//          end  u64       FNV-1a 64-bit checksum of every byte before it
+//          120  kind 3 only: the nx + 1 axial and nr + 1 radial edges (f64), then with
+//                         custom weights the nx nr cell weights (f64)
+//               payload   the columns, as stored//          end  u64       FNV-1a 64-bit checksum of every byte before
+//               it
 // Every size is checked against the file's length before anything is allocated; a
 // malformed or truncated file throws invalid_argument naming the file and the byte offset.
 // save() writes a temporary file next to the target and renames it over the target.
@@ -45,13 +48,14 @@
 #include "regolith/core/errors.hpp"
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/gas_view.hpp"
+#include "regolith/gas/graded_grid.hpp"
 #include "regolith/gas/grid.hpp"
 
 namespace regolith::gas {
 
 class GasField {
  public:
-  using Geometry = std::variant<CartesianGrid3, CartesianGrid2, AxisymmetricGrid>;
+  using Geometry = std::variant<CartesianGrid3, CartesianGrid2, AxisymmetricGrid, GradedAxisymmetricGrid>;
   static constexpr std::uint32_t format_version = 1;
   enum Column : std::uint32_t {
     number_density_column,
@@ -146,11 +150,22 @@ class GasField {
       const Box b = g2->bounds();
       for (int d = 0; d < 2; ++d) num[d] = b.lower[d], num[3 + d] = b.upper[d], n[d] = g2->cells()[std::size_t(d)];
       num[6] = g2->depth();
+    } else if (const auto* a = std::get_if<AxisymmetricGrid>(&geometry_)) {
+      num[0] = a->x_min(), num[1] = a->x_max(), num[2] = a->r_max(), num[3] = a->min_weight();
+      n[0] = a->cells()[0], n[1] = a->cells()[1];
+      flags = a->radial_weighting() ? 1u : 0u;
     } else {
-      const auto& a = std::get<AxisymmetricGrid>(geometry_);
-      num[0] = a.x_min(), num[1] = a.x_max(), num[2] = a.r_max(), num[3] = a.min_weight();
-      n[0] = a.cells()[0], n[1] = a.cells()[1];
-      flags = a.radial_weighting() ? 1u : 0u;
+      const auto& gr = std::get<GradedAxisymmetricGrid>(geometry_);
+      num[0] = gr.x_min(), num[1] = gr.x_max(), num[2] = gr.r_max(), num[3] = gr.min_weight();
+      n[0] = gr.cells()[0], n[1] = gr.cells()[1];
+      flags = static_cast<std::uint32_t>(gr.weighting());
+      std::vector<double> extension = gr.axial_edges();
+      extension.insert(extension.end(), gr.radial_edges().begin(), gr.radial_edges().end());
+      if (gr.weighting() == GradedAxisymmetricGrid::Weighting::custom)
+        extension.insert(extension.end(), gr.cell_weights().begin(), gr.cell_weights().end());
+      bytes.resize(header_bytes + extension.size() * sizeof(double));
+      std::memcpy(bytes.data() + header_bytes, extension.data(), extension.size() * sizeof(double));
+      h = bytes.data();
     }
     put(h + 16, kind);
     put(h + 20, flags);
@@ -201,7 +216,7 @@ class GasField {
     if (get<std::uint32_t>(h + 12) != byte_order_marker)
       fail_at(name, "written on a machine of the other byte order", 12);
     const auto kind = get<std::uint32_t>(h + 16);
-    if (kind > 2) fail_at(name, "grid kind " + std::to_string(kind) + " outside the valid range [0, 2]", 16);
+    if (kind > 3) fail_at(name, "grid kind " + std::to_string(kind) + " outside the valid range [0, 3]", 16);
     const auto flags = get<std::uint32_t>(h + 20);
     double num[8];
     std::memcpy(num, h + 24, sizeof num);
@@ -211,6 +226,24 @@ class GasField {
       if (n[d] < 1 || n[d] > (1 << 20))
         fail_at(name, "cells along axis " + std::to_string(d) + " = " + std::to_string(n[d]) + " outside [1, 2^20]",
                 88 + 4 * static_cast<std::uint64_t>(d));
+    // Kind 3: the graded grid's edges (and custom weights) follow the header.
+    std::vector<double> extension;
+    if (kind == 3) {
+      if (flags > 3) fail_at(name, "graded grid weighting " + std::to_string(flags) + " outside [0, 3]", 20);
+      if (n[2] != 1)
+        fail_at(name, "a graded axisymmetric grid has 1 cell along axis 2, not " + std::to_string(n[2]), 96);
+      const std::uint64_t count = std::uint64_t(n[0]) + 1 + std::uint64_t(n[1]) + 1 +
+                                  (flags == 3 ? std::uint64_t(n[0]) * std::uint64_t(n[1]) : 0);
+      if (size < header_bytes + count * sizeof(double) + sizeof(std::uint64_t))
+        fail_at(name,
+                "truncated: the graded grid's " + std::to_string(count) + " edges and weights do not fit in " +
+                    std::to_string(size) + " bytes",
+                header_bytes);
+      extension.resize(count);
+      is.read(reinterpret_cast<char*>(extension.data()), static_cast<std::streamsize>(count * sizeof(double)));
+      if (!is) fail_at(name, "read error in the graded grid's edges", header_bytes);
+    }
+    const std::uint64_t extension_bytes = extension.size() * sizeof(double);
     std::optional<Geometry> geometry;
     try {
       if (kind == 0)
@@ -218,8 +251,20 @@ class GasField {
             CartesianGrid3(Vec3(num[0], num[1], num[2]), Vec3(num[3], num[4], num[5]), {n[0], n[1], n[2]}));
       else if (kind == 1)
         geometry.emplace(CartesianGrid2(Vec2(num[0], num[1]), Vec2(num[3], num[4]), {n[0], n[1]}, num[6]));
-      else
+      else if (kind == 2)
         geometry.emplace(AxisymmetricGrid(num[0], num[1], num[2], {n[0], n[1]}, (flags & 1u) != 0, num[3]));
+      else {
+        const auto nx = static_cast<std::ptrdiff_t>(n[0]) + 1, nr = static_cast<std::ptrdiff_t>(n[1]) + 1;
+        std::vector<double> axial(extension.begin(), extension.begin() + nx);
+        std::vector<double> radial(extension.begin() + nx, extension.begin() + nx + nr);
+        using W = GradedAxisymmetricGrid::Weighting;
+        if (flags == 3)
+          geometry.emplace(std::in_place_type<GradedAxisymmetricGrid>, std::move(axial), std::move(radial),
+                           std::vector<double>(extension.begin() + nx + nr, extension.end()));
+        else
+          geometry.emplace(std::in_place_type<GradedAxisymmetricGrid>, std::move(axial), std::move(radial),
+                           static_cast<W>(flags), num[3]);
+      }
     } catch (const std::invalid_argument& e) {
       fail_at(name, std::string("invalid grid: ") + e.what(), 24);
     }
@@ -244,7 +289,7 @@ class GasField {
     const std::uint64_t expected = std::uint64_t{cells} * columns * sizeof(double);
     if (payload != expected)
       fail_at(name, "payload of " + std::to_string(payload) + " bytes, expected " + std::to_string(expected), 112);
-    const std::uint64_t announced = header_bytes + payload + sizeof(std::uint64_t);
+    const std::uint64_t announced = header_bytes + extension_bytes + payload + sizeof(std::uint64_t);
     if (size != announced)
       fail_at(name,
               "file is " + std::to_string(size) + " bytes, the header announces " + std::to_string(announced) +
@@ -253,13 +298,15 @@ class GasField {
 
     GasField f(std::move(*geometry), cells, species);
     is.read(reinterpret_cast<char*>(f.data_.data()), static_cast<std::streamsize>(payload));
-    if (!is) fail_at(name, "read error in the payload", header_bytes);
+    if (!is) fail_at(name, "read error in the payload", header_bytes + extension_bytes);
     std::uint64_t stored = 0;
     is.read(reinterpret_cast<char*>(&stored), sizeof stored);
-    if (!is) fail_at(name, "read error in the checksum", header_bytes + payload);
+    if (!is) fail_at(name, "read error in the checksum", header_bytes + extension_bytes + payload);
     std::uint64_t sum = fnv1a(fnv_offset, header.data(), header.size());
+    sum = fnv1a(sum, extension.data(), extension_bytes);
     sum = fnv1a(sum, f.data_.data(), payload);
-    if (sum != stored) fail_at(name, "checksum mismatch: the file is corrupted", header_bytes + payload);
+    if (sum != stored)
+      fail_at(name, "checksum mismatch: the file is corrupted", header_bytes + extension_bytes + payload);
     return f;
   }
 

@@ -15,6 +15,9 @@
 // radial velocity component, odd in r, is not forced to 0 on the axis). A point outside
 // the grid (grid.contains false) gives nullopt.
 //
+// On a GradedAxisymmetricGrid the centres are those of its graded axes (found by binary
+// search), the same rules otherwise.
+//
 // Points are 3D points; on the axisymmetric grid r = hypot(y, z), so a meridian-plane point
 // (x, r, 0), such as a surface element's centre, is a 3D point too.
 #pragma once
@@ -32,6 +35,7 @@
 #include "regolith/core/errors.hpp"
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/gas_view.hpp"
+#include "regolith/gas/graded_grid.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/gas/sampling.hpp"
 #include "regolith/gas/surface_sampling.hpp"
@@ -54,12 +58,23 @@ struct Bracket {
   if (s >= centre(i + 1) && i < n - 2) ++i;
   return {i, (s - centre(i)) / (centre(i + 1) - centre(i))};
 }
+/// Bracket of s between the cell centres of a graded axis (binary search; as bracket above).
+[[nodiscard]] inline Bracket bracket_centres(double s, const std::vector<double>& centres) noexcept {
+  const int n = static_cast<int>(centres.size());
+  if (n == 1 || s <= centres.front()) return {0, 0.0};
+  if (s >= centres.back()) return {n - 1, 0.0};
+  const int i =
+      std::clamp(static_cast<int>(std::upper_bound(centres.begin(), centres.end(), s) - centres.begin()) - 1, 0, n - 2);
+  const auto k = static_cast<std::size_t>(i);
+  return {i, (s - centres[k]) / (centres[k + 1] - centres[k])};
+}
 /// Axis layout of a grid: per probed axis the coordinate, lower bound, spacing and cells,
-/// and the index stride.
+/// and the index stride; on a graded grid the cell centres of each axis instead of lo, h.
 struct ProbeAxes {
   int count = 0;
   std::array<double, 3> s{}, lo{}, h{};
   std::array<int, 3> n{}, stride{};
+  std::array<const std::vector<double>*, 3> centres{};
 };
 inline ProbeAxes probe_axes(const CartesianGrid3& g, const Vec3& p) noexcept {
   ProbeAxes a;
@@ -93,6 +108,15 @@ inline ProbeAxes probe_axes(const AxisymmetricGrid& g, const Vec3& p) noexcept {
   a.stride = {1, a.n[0], 0};
   return a;
 }
+inline ProbeAxes probe_axes(const GradedAxisymmetricGrid& g, const Vec3& p) noexcept {
+  ProbeAxes a;
+  a.count = 2;
+  a.s = {p[0], std::hypot(p[1], p[2]), 0.0};
+  a.n = {g.cells()[0], g.cells()[1], 1};
+  a.stride = {1, a.n[0], 0};
+  a.centres = {&g.axial_centres(), &g.radial_centres(), nullptr};
+  return a;
+}
 /// Multilinear value along axes [0, axis) at a base index, the higher axes fixed.
 inline double lerp_axes(std::span<const double> f, const ProbeAxes& a, const std::array<Bracket, 3>& br, int axis,
                         std::size_t base) noexcept {
@@ -118,7 +142,8 @@ template <LocatingGrid G>
   std::array<detail::Bracket, 3> br{};
   for (int d = 0; d < a.count; ++d) {
     const auto k = static_cast<std::size_t>(d);
-    br[k] = detail::bracket(a.s[k], a.lo[k], a.h[k], a.n[k]);
+    br[k] = a.centres[k] ? detail::bracket_centres(a.s[k], *a.centres[k])
+                         : detail::bracket(a.s[k], a.lo[k], a.h[k], a.n[k]);
   }
   return detail::lerp_axes(field, a, br, a.count - 1, 0);
 }
