@@ -9,8 +9,14 @@
 // DsmcSettings::equilibrium_limit) and runs in minutes; --cell, --emitted and --steps scale it
 // toward the reference's resolution (docs/plume.md says how far the default is from it).
 //
+// --grid graded swaps the uniform grid for a GradedAxisymmetricGrid (graded_grid.hpp) with
+// volume weighting: --fine cells at the ground (x = 0), the exit plane and lip (x = 4 m), the
+// axis and the lip radius (0.81 m), growing by --growth per cell up to --cell axially and
+// --coarse radially (docs/accuracy-cost.md, "Gas grid", for what it buys).
+//
 // Usage: plume_impingement [--cell 0.1] [--radius 36] [--top 5] [--steps 1500] [--sample 300]
 //                          [--emitted 2500] [--limit 10] [--seed 2026] [--out plume]
+//                          [--grid uniform|graded] [--fine 0.05] [--coarse 0.4] [--growth 1.1]
 // Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_line_r15.csv,
 // <out>_line_r35.csv, <out>_line_depth1.5.csv, <out>_line_depth3.5.csv and PNG plots.
 #include <algorithm>
@@ -21,6 +27,7 @@
 #include <regolith/gas.hpp>
 #include <regolith/io.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 using namespace regolith;
@@ -33,6 +40,8 @@ struct Options {
   double emitted = 2500;  // simulated molecules emitted per step (sets F_N)
   std::uint64_t seed = 2026;
   std::string out = "plume";
+  bool graded = false;                             // --grid graded
+  double fine = 0.05, coarse = 0.4, growth = 1.1;  // the graded grid's sizes [m] and growth ratio
 };
 
 Options parse(int argc, char** argv) {
@@ -58,39 +67,85 @@ Options parse(int argc, char** argv) {
       o.seed = static_cast<std::uint64_t>(std::atoll(v));
     else if (k == "--out")
       o.out = v;
+    else if (k == "--grid") {
+      const std::string g = v;
+      if (g != "uniform" && g != "graded")
+        throw invalid_argument("plume_impingement: --grid '" + g + "' is neither 'uniform' nor 'graded'");
+      o.graded = g == "graded";
+    } else if (k == "--fine")
+      o.fine = std::atof(v);
+    else if (k == "--coarse")
+      o.coarse = std::atof(v);
+    else if (k == "--growth")
+      o.growth = std::atof(v);
     else
       throw invalid_argument("plume_impingement: unknown option '" + k + "'");
   }
   return o;
 }
 
+constexpr double exit_radius = 0.81, exit_height = 4.0;  // reference III A [m]
+
+template <class Grid>
+int run(const Options& opt, const Grid& grid);
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
+  require(exit_height < opt.top, "--top must be above the 4 m exit plane");
+  if (!opt.graded) {
+    const int nx = static_cast<int>(std::lround(opt.top / opt.cell)),
+              nr = static_cast<int>(std::lround(opt.radius / opt.cell));
+    // Radial weighting w = max(r / R, w_min); the floor at half the nozzle radius keeps the
+    // molecules emitted near the axis from being removed at once on entering outer rings.
+    return run(opt, AxisymmetricGrid(0.0, opt.top, opt.radius, {nx, nr}, true, 0.5 * exit_radius / opt.radius));
+  }
+  // Graded: fine at the ground, the exit plane (the lip), the axis and the lip radius; the
+  // axial cells grow to --cell (the core between exit and ground keeps the uniform run's
+  // axial resolution), the radial ones to --coarse in the rarefied far field. Volume
+  // weighting: a uniform gas would put the same number of molecules in every cell.
+  auto axial = graded_edges(
+      0.0, opt.top,
+      {.fine_size = opt.fine, .coarse_size = opt.cell, .refine_at = {0.0, exit_height}, .growth = opt.growth});
+  auto radial = graded_edges(
+      0.0, opt.radius,
+      {.fine_size = opt.fine, .coarse_size = opt.coarse, .refine_at = {0.0, exit_radius}, .growth = opt.growth});
+  return run(opt,
+             GradedAxisymmetricGrid(std::move(axial), std::move(radial), GradedAxisymmetricGrid::Weighting::volume));
+}
+
+namespace {
+template <class Grid>
+int run(const Options& opt, const Grid& grid) {
+  constexpr bool graded = std::is_same_v<Grid, GradedAxisymmetricGrid>;
   const Mixture gas(species("H2O"));  // derived VHS set (PHYSICS-NOTES C)
   const double m = gas[0].mass, kb = constants::boltzmann;
   const double exit_density = 1.03e-3, exit_temperature = 553.0, exit_speed = 2779.0;  // reference III A
-  const double exit_radius = 0.81, exit_height = 4.0, surface_temperature = 200.0;
+  const double surface_temperature = 200.0;
   const double n_exit = exit_density / m;
+  const int nx = grid.cells()[0], nr = grid.cells()[1];
+  // Ground rings of --cell width on either grid (the surface loads are compared ring by ring).
+  const int rings = static_cast<int>(std::lround(opt.radius / opt.cell));
 
-  const int nx = static_cast<int>(std::lround(opt.top / opt.cell)),
-            nr = static_cast<int>(std::lround(opt.radius / opt.cell));
-  require(exit_height < opt.top, "--top must be above the 4 m exit plane");
-  // Radial weighting w = max(r / R, w_min); the floor at half the nozzle radius keeps the
-  // molecules emitted near the axis from being removed at once on entering outer rings.
-  AxisymmetricGrid grid(0.0, opt.top, opt.radius, {nx, nr}, true, 0.5 * exit_radius / opt.radius);
   const DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
                           {InflowState{n_exit, exit_temperature, Vec3(-exit_speed, 0, 0)}}, m);
-  const double flights = 2.0 * opt.cell / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m));
+  const double smallest = graded ? opt.fine : opt.cell;
+  const double flights = 2.0 * smallest / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m));
   const double dt = std::min(2e-5, flights);
-  // F_N from the emission per step at the nozzle's mean radial weight (2/3 of its edge).
-  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / opt.radius, 0.5 * exit_radius / opt.radius);
-  const double weight = nozzle.number_rate() * dt / (opt.emitted * w_nozzle);
+  double weight;
+  if constexpr (graded) {
+    // F_N for --emitted molecules per step at the weights of the layer below the exit.
+    weight = nozzle.number_rate() * dt * grid.mean_inverse_weight(exit_height - 1e-9, exit_radius) / opt.emitted;
+  } else {
+    // F_N from the emission per step at the nozzle's mean radial weight (2/3 of its edge).
+    const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / opt.radius, 0.5 * exit_radius / opt.radius);
+    weight = nozzle.number_rate() * dt / (opt.emitted * w_nozzle);
+  }
 
   Dsmc sim(grid, gas, Vhs(gas), LarsenBorgnakke(gas), DsmcSettings{dt, weight, opt.seed, opt.limit}, nozzle,
            BoxWalls(grid, Diffuse{})
-               .wall(0, Side::lower, surface_temperature, Vec3::Zero(), nr)
+               .wall(0, Side::lower, surface_temperature, Vec3::Zero(), rings)
                .vacuum(0, Side::upper)
                .vacuum(1, Side::upper));
   sim.reset_sigma_g_max(exit_temperature);
@@ -99,8 +154,14 @@ int main(int argc, char** argv) {
               n_exit, exit_density, exit_temperature, exit_speed,
               exit_speed / std::sqrt(4.0 / 3.0 * kb * exit_temperature / m),
               vhs_mean_free_path(gas[0], n_exit, exit_temperature));
-  std::printf("grid %d x %d cells of %.3f m (height %.1f m, radius %.1f m), dt = %.2e s, F_N = %.3e\n", nx, nr,
-              opt.cell, opt.top, opt.radius, dt, weight);
+  if constexpr (graded)
+    std::printf(
+        "graded grid %d x %d cells of %.3f to %.3f m axially, %.3f to %.3f m radially (growth %.2f; height %.1f m,"
+        " radius %.1f m), volume weighting, dt = %.2e s, F_N = %.3e\n",
+        nx, nr, opt.fine, opt.cell, opt.fine, opt.coarse, opt.growth, opt.top, opt.radius, dt, weight);
+  else
+    std::printf("grid %d x %d cells of %.3f m (height %.1f m, radius %.1f m), dt = %.2e s, F_N = %.3e\n", nx, nr,
+                opt.cell, opt.top, opt.radius, dt, weight);
 
   // Transient until the near field is steady, then --sample steps of time averaging
   // (--steps is the most the transient may take). The detector watches the molecules within
@@ -109,7 +170,7 @@ int main(int argc, char** argv) {
   // 200 K ground, long after the loads inside 10 m have settled.
   std::vector<std::uint32_t> probes;
   for (double r : {2.0, 5.0, 10.0})
-    if (r < opt.radius) probes.push_back(grid.cell_of(0.5 * opt.cell, r, 0.0));
+    if (r < opt.radius) probes.push_back(grid.cell_of(graded ? 1e-6 : 0.5 * opt.cell, r, 0.0));
   auto near_field = [&] {
     std::vector<double> q(1 + probes.size(), 0.0);
     const ParticleStore& st = sim.store();
@@ -150,17 +211,28 @@ int main(int argc, char** argv) {
   std::vector<CellFields> f(sim.cell_count());
   for (std::uint32_t c = 0; c < sim.cell_count(); ++c) f[c] = sampler.mean(c);
   auto at = [&](int i, int j) -> const CellFields& { return f[static_cast<std::size_t>(i + nx * j)]; };
-  std::vector<double> xs(nx), rs(nr);
-  for (int i = 0; i < nx; ++i) xs[i] = (i + 0.5) * opt.cell;
-  for (int j = 0; j < nr; ++j) rs[j] = (j + 0.5) * opt.cell;
+  std::vector<double> xs(nx), rs(nr), x_edges(nx + 1), r_edges(nr + 1);
+  if constexpr (graded) {
+    xs = grid.axial_centres(), rs = grid.radial_centres();
+    x_edges = grid.axial_edges(), r_edges = grid.radial_edges();
+  } else {
+    for (int i = 0; i < nx; ++i) xs[i] = (i + 0.5) * opt.cell;
+    for (int j = 0; j < nr; ++j) rs[j] = (j + 0.5) * opt.cell;
+    for (int j = 0; j <= nr; ++j) r_edges[j] = j * opt.cell;
+    for (int i = 0; i <= nx; ++i) x_edges[i] = i * opt.cell;
+  }
+  // The larger side of a cell (the uniform grid's --cell).
+  auto cell_size = [&](int i, int j) {
+    return graded ? std::max(x_edges[i + 1] - x_edges[i], r_edges[j + 1] - r_edges[j]) : opt.cell;
+  };
 
   // VTK with r along x and the height along y (ParaView shows the meridian plane upright).
   int gas_cells = 0, coarse_cells = 0;
   double worst_ratio = 0;
   {
-    std::vector<double> vx(nr + 1), vy(nx + 1), vz{0.0, opt.cell};
-    for (int j = 0; j <= nr; ++j) vx[j] = j * opt.cell;
-    for (int i = 0; i <= nx; ++i) vy[i] = i * opt.cell;
+    const std::vector<double>& vx = r_edges;
+    const std::vector<double>& vy = x_edges;
+    const std::vector<double> vz{0.0, opt.cell};
     // Cells no molecule visited have no velocity or temperature: VTK gets 0 there (its reader
     // stops at a NaN) and the molecule count (simulated molecules per step) marks them.
     std::vector<double> rho, nd, t_tr, t_all, q, knudsen, molecules;
@@ -179,11 +251,12 @@ int main(int argc, char** argv) {
         q.push_back(defined(c.dynamic_pressure));
         const double lambda = c.number_density > 0 && c.t_tr > 0 ? vhs_mean_free_path(gas[0], c.number_density, c.t_tr)
                                                                  : std::numeric_limits<double>::infinity();
-        knudsen.push_back(opt.cell / lambda);
+        const double h = cell_size(i, j);
+        knudsen.push_back(h / lambda);
         if (c.number_density > 0) {
           ++gas_cells;
-          if (opt.cell > lambda) ++coarse_cells;
-          worst_ratio = std::max(worst_ratio, opt.cell / lambda);
+          if (h > lambda) ++coarse_cells;
+          worst_ratio = std::max(worst_ratio, h / lambda);
         }
         // (radial, vertical, azimuthal)
         u.col(k) = Vec3(defined(c.velocity[1]), defined(c.velocity[0]), defined(c.velocity[2]));
@@ -240,14 +313,16 @@ int main(int argc, char** argv) {
   std::vector<std::string> written;
   for (double radius : {15.0, 35.0}) {
     if (radius >= opt.radius) continue;
-    const int j = std::min(nr - 1, static_cast<int>(radius / opt.cell));
+    const int j = graded ? grid.radial_index(grid.cell_of(0.0, radius, 0.0))
+                         : std::min(nr - 1, static_cast<int>(radius / opt.cell));
     const std::string path = opt.out + "_line_r" + std::to_string(static_cast<int>(radius)) + ".csv";
     io::CsvWriter csv(path, line_columns);
     for (int i = 0; i < nx; ++i) csv.row(row_of(exit_height - xs[i], at(i, j)));  // depth below the exit
     written.push_back(path);
   }
   for (double depth : {1.5, 3.5}) {
-    const int i = std::min(nx - 1, static_cast<int>((exit_height - depth) / opt.cell));
+    const int i = graded ? grid.axial_index(grid.cell_of(exit_height - depth, 0.0, 0.0))
+                         : std::min(nx - 1, static_cast<int>((exit_height - depth) / opt.cell));
     char name[64];
     std::snprintf(name, sizeof name, "_line_depth%.1f.csv", depth);
     io::CsvWriter csv(opt.out + name, line_columns);
@@ -259,11 +334,13 @@ int main(int argc, char** argv) {
   double standoff = 0, steepest = 0, peak_q35 = 0, peak_q35_r = 0;
   for (int i = 1; i < nx; ++i) {
     if (xs[i] > exit_height) break;
-    const double du = std::abs(at(i, 0).velocity[0]) - std::abs(at(i - 1, 0).velocity[0]);
+    // The steepest gradient (on the uniform grid the largest drop between neighbours).
+    const double du = (std::abs(at(i, 0).velocity[0]) - std::abs(at(i - 1, 0).velocity[0])) / (xs[i] - xs[i - 1]);
     if (du > steepest) steepest = du, standoff = 0.5 * (xs[i] + xs[i - 1]);
   }
   {
-    const int i = std::min(nx - 1, static_cast<int>((exit_height - 3.5) / opt.cell));
+    const int i = graded ? grid.axial_index(grid.cell_of(exit_height - 3.5, 0.0, 0.0))
+                         : std::min(nx - 1, static_cast<int>((exit_height - 3.5) / opt.cell));
     for (int j = 0; j < nr; ++j)
       if (at(i, j).dynamic_pressure > peak_q35) peak_q35 = at(i, j).dynamic_pressure, peak_q35_r = rs[j];
   }
@@ -341,4 +418,6 @@ int main(int argc, char** argv) {
               o.c_str());
   for (const auto& w : written) std::printf(", %s", w.c_str());
   std::printf("%s\n", plotted ? ", and PNG plots" : " (gnuplot not found: no PNG)");
+  return 0;
 }
+}  // namespace

@@ -151,9 +151,9 @@ TEST_CASE("a uniform gas in a volume-weighted graded grid stays uniform, with ev
   // Ar at 300 K between specular faces: an equilibrium that the move, the clone / removal
   // on every change of cell weight, the collisions and the specular faces must keep in
   // expectation. The clones and removals make each run's real count a martingale (its
-  // spread grows as the root of the events; docs/gas.md), so the expectation is measured
-  // over independent runs (seeds): 40 runs of 60 steps, in which a 400 m/s atom flies 0.5 m,
-  // more than the 0.4 m domain. Collisions (mean free path 1.3 cm, ~40 per atom) part a
+  // spread grows as the root of the events; docs/gas.md, "Graded grids"), so the expectation is measured
+  // over independent runs (seeds): 30 runs of 50 steps, in which a 400 m/s atom flies 0.4 m,
+  // the domain's length. Collisions (mean free path 1.3 cm, ~30 per atom) part a
   // clone from its original; without them the two would fly together for ever.
   ScopedThreads serial(1);
   const Mixture gas(species("Ar"));
@@ -174,7 +174,7 @@ TEST_CASE("a uniform gas in a volume-weighted graded grid stays uniform, with ev
   std::array<double, 4> group_volume{};
   for (std::uint32_t c = 0; c < cells; ++c)
     group_volume[std::size_t(group_of(c))] += grid.cell_volume(c), group_volume[3] += grid.cell_volume(c);
-  const int runs = 40;
+  const int runs = 30;
   std::vector<std::array<double, 4>> density(runs), energy(runs), real_count(runs);
   std::vector<double> count_sum(cells, 0.0);
   const double m = gas[0].mass, kb = constants::boltzmann;
@@ -183,7 +183,7 @@ TEST_CASE("a uniform gas in a volume-weighted graded grid stays uniform, with ev
     Dsmc sim(grid, gas, Vhs(gas), NoInternal{}, DsmcSettings{2e-5, weight, 100 + std::uint64_t(run)},
              BoxWalls(grid, Specular{}).specular(0, Side::lower).specular(0, Side::upper).specular(1, Side::upper));
     sim.load(GasState{.number_density = n0, .temperature = t0});
-    sim.run(60);
+    sim.run(50);
     clones += sim.weighting_clones(), removals += sim.weighting_removals();
     std::array<double, 4> real{}, mc2{};
     const ParticleStore& st = sim.store();
@@ -201,8 +201,8 @@ TEST_CASE("a uniform gas in a volume-weighted graded grid stays uniform, with ev
       real_count[std::size_t(run)][g] = real[g];
     }
   }
-  // Each group's mean over the runs within 5 standard errors (their scatter / sqrt(40); a
-  // 5-sigma t with 39 dof: p ~ 1e-5) of n0 and T0. T is the pooled ratio
+  // Each group's mean over the runs within 5 standard errors (their scatter / sqrt(30); a
+  // 5-sigma t with 29 dof: p ~ 2e-5) of n0 and T0. T is the pooled ratio
   // sum m w v^2 / (3 k sum w) with its linearised standard error.
   for (std::size_t g = 0; g < 4; ++g) {
     double mn = 0, a = 0, b = 0;

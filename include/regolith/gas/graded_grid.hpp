@@ -129,6 +129,9 @@ inline void check_edges(const char* name, const std::vector<double>& edges) {
   for (std::size_t k = 0; k < grading.refine_at.size(); ++k)
     require_in_range("EdgeGrading::refine_at[" + std::to_string(k) + "] [m]", grading.refine_at[k], lower, upper);
   const double length = upper - lower;
+  // At least length / coarse_size cells: refuse an impossible count before sampling Phi.
+  require_in_range("graded_edges cell count (length / coarse_size, at least)", length / grading.coarse_size, 0.0,
+                   double(1 << 20));
   // The progression starts at f k / (e^k - 1), k = g - 1, so that the cell at a refinement
   // point, which spans one step of Phi over which h grows by e^k, is fine_size wide.
   const double k = grading.growth - 1.0, start = grading.fine_size * k / std::expm1(k);
