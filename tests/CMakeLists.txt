@@ -18,6 +18,13 @@ foreach(layer core io gas grain coupling erosion ejecta scene)
       add_test(NAME ${layer}.${stem} COMMAND test_${layer} --source-file=*/${layer}/${stem}.cpp)
       set_tests_properties(${layer}.${stem} PROPERTIES LABELS "unit;${layer}" ENVIRONMENT "REGOLITH_QUIET=1")
     endforeach()
+    # The longest files start first, so that `ctest -j2` does not end on one of them alone
+    # (sanitizer build: test_transport 172 s, test_open_flows 100 s of a 274 s run).
+    foreach(heavy gas.test_transport gas.test_open_flows grain.test_energy)
+      if(TEST ${heavy})
+        set_tests_properties(${heavy} PROPERTIES COST 1000)
+      endif()
+    endforeach()
   endif()
 endforeach()
 
