@@ -68,17 +68,6 @@ BoxDem make_box_grains(int count, double dt, std::uint64_t seed) {
   return dem;
 }
 
-// Keeps grains inside the periodic box (a NoContact Dem builds no list, so it never wraps).
-template <class D>
-void wrap_grains(D& dem) {
-  auto& g = dem.grains();
-  for (Index i = 0; i < g.size(); ++i) {
-    Vec3 x = g.position(i);
-    for (int d = 0; d < 3; ++d) x[d] -= box * std::floor(x[d] / box);
-    g.set_position(i, x);
-  }
-}
-
 struct Totals {
   Vec3 momentum = Vec3::Zero();
   double energy = 0.0, momentum_scale = 0.0;
@@ -174,7 +163,7 @@ TEST_CASE("periodic box, TwoWay with heat: momentum and energy of gas + grains +
   const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, parcel);
   const Vec3 mom0 = g0.momentum + p0.momentum;
   const double e0 = g0.energy + p0.energy;
-  coupled.run(long_run, [](auto& c) { wrap_grains(c.dem()); });
+  coupled.run(long_run);
   const Totals g1 = gas_totals(gas), p1 = grain_totals(dem, parcel);
   const coupling::CellSource owed = coupled.owed();  // pending (usually empty)
   const Vec3 mom1 = g1.momentum + p1.momentum + owed.impulse;
@@ -273,7 +262,7 @@ TEST_CASE("one kick per gas step (kick_every = 0, the reference's eq. 6) is as e
   coupling::Coupler coupled(
       gas, dem, coupling::TwoWay<coupling::WithHeat>{.settings = {.parcel_weight = parcel, .kick_every = 0}});
   const Totals g0 = gas_totals(gas), p0 = grain_totals(dem, parcel);
-  coupled.run(200, [](auto& c) { wrap_grains(c.dem()); });
+  coupled.run(200);
   const Totals g1 = gas_totals(gas), p1 = grain_totals(dem, parcel);
   const coupling::CellSource owed = coupled.owed();
   const double scale = g0.momentum_scale + p0.momentum_scale;
