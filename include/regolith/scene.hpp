@@ -1,5 +1,7 @@
-// Umbrella header of the scene layer: the plume-surface scene's stages (issue 15); so far the
-// ballistic hand-off of departing grains to the ground and to a surface asset.
+// Umbrella header of the scene layer: the staged plume-surface scene (issue 15: stages 2-5,
+// erosion, the coupled grains) and the ballistic hand-off of departing grains to the ground
+// and to a surface asset.
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/scene/hand_off.hpp"
+#include "regolith/scene/plume_surface.hpp"

@@ -1,0 +1,619 @@
+// The staged plume-surface scene (plume-surface-dsmc-dem.txt section II F, "stages 2-5", and
+// section III; Fig. 5's flowchart):
+//   stage 2  the plume alone (DSMC) until the molecule count of the erosion zone and the
+//            ground populations are steady, then time-averaged: the gas field and the
+//            surface loads (eq. 28: the dynamic pressure 10 cm above the ground, or the
+//            sampled wall shear);
+//   stage 3  grains in the FROZEN stage-2 field (coupling::FieldCoupler, one-way): every
+//            interval the erosion law (eqs. 23-26, calibrated to eq. 27 if asked) lifts
+//            mass off each ground ring and the injector releases it as grains at rest and
+//            200 K (section III C); grains collide (the Dem's contact law, or none) and
+//            leave through the domain's outlets, where the hand-off takes them; until the
+//            grain count and the grains' kinetic energy are steady ("the number of eroded
+//            particles equals the number of particles exiting the domain, and the total
+//            kinetic energy ... remains constant"), then averaged;
+//   stage 4  the gas again, from where stage 2 ended, with the grains' back-reaction
+//            (coupling::Coupler, TwoWay: eqs. 8-13 per cell, exact); grains keep moving and
+//            eroding; until the gas is steady again, then averaged: the updated gas field;
+//   stage 5  grains again in the frozen stage-4 field, the erosion now driven by its loads.
+// A OneWay (or Uncoupled) scheme has no stage 4: the scene skips it and stage 5 reruns
+// the grains in the stage-2 field. Absent effects are absent types: erosion::NoErosion,
+// grain::NoContact in the Dem, coupling::NoHeat, NoHandOff.
+//
+// Frames: the plume frame of gas/axisymmetric.hpp and scene/hand_off.hpp (x = height above
+// the ground, the ground plane x = ground, the nozzle above it, gas flowing toward -x). The
+// grains' Dem must live in the same frame (gravity along -x; the ground a contact or
+// elastic wall at x = ground; outlets where the gas leaves: the top plane and the cylinder
+// r = r_max).
+//
+// Bookkeeping (exact, checked by mass_ledger()): eroded = held by the injector + released;
+// released = in the domain + departed, in simulated grains (integers) and in kg (to
+// round-off). Stage reports carry the numbers a user needs to judge convergence.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "regolith/core/errors.hpp"
+#include "regolith/core/progress.hpp"
+#include "regolith/coupling/coupler.hpp"
+#include "regolith/coupling/grain_phase.hpp"
+#include "regolith/coupling/schemes.hpp"
+#include "regolith/erosion/apollo.hpp"
+#include "regolith/erosion/injector.hpp"
+#include "regolith/erosion/laws.hpp"
+#include "regolith/erosion/surface_loads.hpp"
+#include "regolith/gas/checkpoint.hpp"
+#include "regolith/gas/gas_field.hpp"
+#include "regolith/gas/steady_state.hpp"
+#include "regolith/scene/hand_off.hpp"
+
+namespace regolith::scene {
+
+/// The absent hand-off: departing grains are counted (mass ledger) and dropped.
+struct NoHandOff {};
+
+/// Stages 2 and 4: a DSMC run to a steady state, then time averages.
+struct GasStageSettings {
+  long long max_steps = 1500;    ///< transient steps at most (then sampled even if not steady)
+  long long sample_steps = 300;  ///< time-averaging steps
+  int batch_steps = 50;          ///< the samplers' batch length (standard errors)
+  gas::SteadyStateSettings steady{.batch_steps = 20, .window_batches = 10, .k_sigma = 3.0};
+  double near_field_radius = 10.0;  ///< [m] the molecules within it are watched (Table II's erosion zone)
+  void validate() const {
+    require_count("GasStageSettings::max_steps", max_steps, 0, 1LL << 40);
+    require_count("GasStageSettings::sample_steps", sample_steps, 1, 1LL << 40);
+    require_count("GasStageSettings::batch_steps", batch_steps, 1, 1 << 30);
+    require_positive("GasStageSettings::near_field_radius [m]", near_field_radius);
+  }
+};
+
+/// Stages 3 and 5: grains to a steady state in a frozen gas, then averages.
+struct GrainStageSettings {
+  double interval = 0.0;     ///< [s] between erosion releases, hand-offs and observations; 0: the gas step
+  double max_time = 0.5;     ///< [s] transient at most (then sampled even if not steady)
+  double sample_time = 0.1;  ///< [s] averaging window
+  double min_time = 0.0;     ///< [s] transient at least (grains need a domain crossing before steady)
+  int sample_every = 10;     ///< intervals between grain-phase samples
+  int batch_samples = 10;    ///< grain-phase samples per batch (its standard errors)
+  gas::SteadyStateSettings steady{.batch_steps = 100, .window_batches = 10, .k_sigma = 3.0};
+  void validate() const {
+    require_non_negative("GrainStageSettings::interval [s]", interval);
+    require_positive("GrainStageSettings::max_time [s]", max_time);
+    require_positive("GrainStageSettings::sample_time [s]", sample_time);
+    require_non_negative("GrainStageSettings::min_time [s]", min_time);
+    require_count("GrainStageSettings::sample_every", sample_every, 1, 1 << 30);
+    require_count("GrainStageSettings::batch_samples", batch_samples, 1, 1 << 30);
+  }
+};
+
+/// The stages as data (Stages::reference(): the defaults above).
+struct Stages {
+  GasStageSettings plume{};                                         ///< stage 2
+  GrainStageSettings grains{};                                      ///< stage 3
+  GasStageSettings two_way{.max_steps = 600, .sample_steps = 300};  ///< stage 4 (TwoWay only)
+  GrainStageSettings grains_again{};                                ///< stage 5
+  [[nodiscard]] static Stages reference() { return {}; }
+};
+
+/// How the ground erodes: the law (eqs. 23-26), the loads it reads, the sizes and the release.
+template <erosion::Law L, erosion::DiameterSampler S = erosion::Monodisperse>
+struct Erosion {
+  L law{};
+  S sizes{};
+  erosion::InjectorSettings injector{};  ///< grain density, parcel weight W, 200 K, material, seed
+  double load_height = 0.10;             ///< [m] eq. 28's probe height above the ground
+  bool wall_shear = false;               ///< the sampled wall shear |tau| instead of eq. 28's stand-in
+  double erosion_radius = 10.0;          ///< [m] rings beyond it do not erode (Table II's erosion zone)
+  /// Eq. 27 at this hover height [m]: the law's coefficient is chosen after stage 2 so that
+  /// the integrated rate equals the Apollo fit (PowerLaw / Viscous); unset: the law as given.
+  std::optional<double> calibrate_at_height{};
+  erosion::ApolloErosionRate apollo{};
+  void validate() const {
+    law.validate();
+    injector.validate();
+    require_non_negative("Erosion::load_height [m]", load_height);
+    require_positive("Erosion::erosion_radius [m]", erosion_radius);
+    if (calibrate_at_height) require_non_negative("Erosion::calibrate_at_height [m]", *calibrate_at_height);
+    apollo.validate();
+  }
+};
+
+/// Real-mass bookkeeping of the grains (kg and simulated grains; W real grains each).
+struct MassLedger {
+  double eroded = 0.0;                                                       ///< lifted off the ground by the law [kg]
+  double held = 0.0;                                                         ///< eroded, not yet a whole grain [kg]
+  double released = 0.0;                                                     ///< released as grains [kg]
+  double in_domain = 0.0;                                                    ///< in the Dem now [kg]
+  double departed = 0.0;                                                     ///< left through the outlets [kg]
+  long long released_grains = 0, in_domain_grains = 0, departed_grains = 0;  ///< simulated grains
+  /// released - in_domain - departed [kg]; 0 to round-off.
+  [[nodiscard]] double imbalance() const noexcept { return released - in_domain - departed; }
+};
+
+/// What a stage did.
+struct StageReport {
+  int stage = 0;
+  bool ran = false;      ///< false: absent (stage 4 without TwoWay) or resumed from a file
+  bool steady = false;   ///< the convergence test passed before max_steps / max_time
+  bool resumed = false;  ///< stage 2 read back from a checkpoint
+  long long steps = 0;   ///< gas steps (2, 4) or grain intervals (3, 5), transient + sampling
+  long long transient_steps = 0;
+  double simulated_time = 0.0;  ///< [s] of the stage
+  double wall_seconds = 0.0;
+  double molecules = 0.0;             ///< simulated molecules at the end (2, 4)
+  long long grains = 0;               ///< simulated grains in the domain at the end
+  double grain_kinetic_energy = 0.0;  ///< real [J] at the end
+  double erosion_rate = 0.0;          ///< the law's total rate over the rings under the stage's loads [kg/s]
+  double erosion_coefficient = std::numeric_limits<double>::quiet_NaN();  ///< the law's K (if it has one)
+  coupling::CouplingLedger coupling{};                                    ///< the stage's coupler (3, 4, 5)
+};
+
+namespace detail {
+template <class S>
+struct frozen_scheme {
+  using type = S;
+};
+template <class H, class Sp>
+struct frozen_scheme<coupling::TwoWay<H, Sp>> {
+  using type = coupling::OneWay<H, Sp>;
+};
+/// The one-way scheme a frozen field can take: TwoWay<H, S> -> OneWay<H, S>, others as they are.
+template <class S>
+typename frozen_scheme<S>::type frozen_of(const S& s) {
+  typename frozen_scheme<S>::type f;
+  if constexpr (requires { s.sphere; }) f.sphere = s.sphere;
+  f.settings = s.settings;
+  f.settings.return_dissipation = false;
+  return f;
+}
+}  // namespace detail
+
+/// The staged scene: a Dsmc on an axisymmetric grid (stage 2 and 4), a Dem in the same frame,
+/// a coupling scheme, an erosion set-up and a hand-off, owned by value.
+template <class Gas, class D, coupling::CouplingScheme Scheme, erosion::Law L,
+          erosion::DiameterSampler S = erosion::Monodisperse, class HandOff = NoHandOff>
+class PlumeSurface {
+ public:
+  using gas_type = Gas;
+  using dem_type = D;
+  using scheme_type = Scheme;
+  static constexpr bool two_way = Scheme::acts_on_gas;
+  static constexpr bool erodes = !std::is_same_v<L, erosion::NoErosion>;
+  static constexpr bool hands_off = !std::is_same_v<HandOff, NoHandOff>;
+
+  /// Called after every grain interval (stages 3-5) and gas step (stage 4) with the stage number.
+  using Observer = std::function<void(const PlumeSurface&, int stage)>;
+
+  PlumeSurface(Gas gas, D dem, Scheme scheme, Erosion<L, S> erosion, HandOff hand_off = {}, PlumeFrame frame = {})
+      : gas_(std::move(gas)),
+        dem_(std::move(dem)),
+        scheme_(std::move(scheme)),
+        erosion_(std::move(erosion)),
+        hand_off_(std::move(hand_off)),
+        ground_(frame) {
+    scheme_.settings.validate();
+    erosion_.validate();
+    require_finite("PlumeFrame::ground [m]", ground_.ground);
+    const double w = scheme_.settings.parcel_weight;
+    if (w != erosion_.injector.parcel_weight)
+      throw invalid_argument(
+          "PlumeSurface: the coupling's parcel weight W = " + regolith::detail::format_value(w) +
+          " and the injector's W = " + regolith::detail::format_value(erosion_.injector.parcel_weight) +
+          " differ; a grain must stand for the same real grains in the gas and in the mass ledger");
+    const auto& mats = dem_.materials();
+    const auto mi = static_cast<std::size_t>(erosion_.injector.material);
+    if (mi >= mats.size())
+      throw invalid_argument("PlumeSurface: InjectorSettings::material = " + std::to_string(mi) + " but the Dem has " +
+                             std::to_string(mats.size()) + " materials");
+    if (std::abs(mats[mi].density - erosion_.injector.grain_density) > 1e-12 * mats[mi].density)
+      throw invalid_argument("PlumeSurface: InjectorSettings::grain_density = " +
+                             regolith::detail::format_value(erosion_.injector.grain_density) +
+                             " kg/m^3 differs from the Dem material's " +
+                             regolith::detail::format_value(mats[mi].density) + " kg/m^3");
+    if (dem_.grains().size() != 0)
+      throw invalid_argument("PlumeSurface: the Dem holds " + std::to_string(dem_.grains().size()) +
+                             " grains; the scene's grains all come from the erosion (start with an empty Dem)");
+    grain_step_ = dem_.time_step();
+  }
+
+  // ---- the stages ----
+
+  /// Stages 2-5 with their settings (stage 4 only with a TwoWay scheme).
+  void run(const Stages& stages = Stages::reference()) {
+    if (!plume_done_) run_plume(stages.plume);
+    run_grains(stages.grains);
+    if constexpr (two_way) run_two_way(stages.two_way);
+    run_grains_again(stages.grains_again);
+  }
+
+  /// Stage 2: the plume alone to a steady near field, then sampled; the gas field, the loads
+  /// and the erosion law (calibrated) follow from it.
+  const StageReport& run_plume(const GasStageSettings& s = {}) {
+    s.validate();
+    require(!plume_done_, "PlumeSurface::run_plume: stage 2 has already run (or was resumed)");
+    StageReport& r = reports_[0];
+    r = StageReport{};
+    r.stage = 2;
+    gas_stage(s, r, [](PlumeSurface& self) { self.gas_.step(); });
+    plume_done_ = true;
+    plume_field_ = gas::GasField::from_sampler(gas_);
+    after_gas_field(*plume_field_, r, /*calibrate=*/true);
+    return r;
+  }
+
+  /// Stage 3: grains in the frozen stage-2 field until steady, then averaged.
+  const StageReport& run_grains(const GrainStageSettings& s = {}) {
+    require(plume_done_, "PlumeSurface::run_grains: stage 2 (run_plume or resume_plume) must come first");
+    return grain_stage(3, *plume_field_, s);
+  }
+
+  /// Stage 4 (TwoWay): the gas from where stage 2 ended, with the grains' back-reaction,
+  /// to a new steady state; its time averages become the field of stage 5 and its loads
+  /// drive the erosion from then on. Absent (ran = false) without a TwoWay scheme.
+  const StageReport& run_two_way(const GasStageSettings& s = {}) {
+    StageReport& r = reports_[2];
+    r = StageReport{};
+    r.stage = 4;
+    if constexpr (!two_way) {
+      (void)s;
+      return r;
+    } else {
+      s.validate();
+      require(grains_done_, "PlumeSurface::run_two_way: stage 3 must come first");
+      coupling::Coupler coupler(gas_, dem_, scheme_);
+      coupler.set_grain_step_bound(grain_step_);
+      gas_stage(s, r, [&](PlumeSurface& self) {
+        self.erode_and_release(self.gas_.settings().time_step);
+        coupler.step();
+        self.collect_departures();
+        if (self.observer_) self.observer_(self, 4);
+      });
+      r.coupling = coupler.ledger();
+      grain_step_ = coupler.grain_step_bound();
+      two_way_field_ = gas::GasField::from_sampler(gas_);
+      after_gas_field(*two_way_field_, r, /*calibrate=*/false);
+      return r;
+    }
+  }
+
+  /// Stage 5: grains again in the frozen field of stage 4 (stage 2's without TwoWay).
+  const StageReport& run_grains_again(const GrainStageSettings& s = {}) {
+    require(grains_done_, "PlumeSurface::run_grains_again: stage 3 must come first");
+    if constexpr (two_way)
+      require(two_way_field_.has_value(), "PlumeSurface::run_grains_again: stage 4 must come first (TwoWay)");
+    return grain_stage(5, two_way_field_ ? *two_way_field_ : *plume_field_, s);
+  }
+
+  // ---- save and resume stage 2 (the costly one) ----
+
+  /// Writes the gas after stage 2 (molecules, RNG streams, samplers: gas/checkpoint.hpp).
+  void save_plume(const std::filesystem::path& path) const {
+    require(plume_done_ && !grains_done_, "PlumeSurface::save_plume: call it after stage 2, before stage 3");
+    gas::save_checkpoint(gas_, path);
+  }
+  /// Reads a checkpoint written by save_plume into this scene's gas (same set-up, checked by
+  /// the checkpoint's fingerprint) in place of run_plume: the field, the loads and the
+  /// calibration are rebuilt from the restored sampler, bitwise as after run_plume.
+  const StageReport& resume_plume(const std::filesystem::path& path) {
+    require(!plume_done_, "PlumeSurface::resume_plume: stage 2 has already run");
+    gas::load_checkpoint(gas_, path);
+    StageReport& r = reports_[0];
+    r = StageReport{};
+    r.stage = 2;
+    r.resumed = true;
+    r.steps = gas_.step_count();
+    r.simulated_time = gas_.time();
+    r.molecules = static_cast<double>(gas_.store().size());
+    plume_done_ = true;
+    plume_field_ = gas::GasField::from_sampler(gas_);
+    after_gas_field(*plume_field_, r, /*calibrate=*/true);
+    return r;
+  }
+
+  // ---- state ----
+
+  void set_observer(Observer o) { observer_ = std::move(o); }
+  /// Reports of stages 2, 3, 4, 5 (report(k) for stage k).
+  [[nodiscard]] const StageReport& report(int stage) const {
+    require_count("stage", stage, 2, 5);
+    return reports_[static_cast<std::size_t>(stage - 2)];
+  }
+  [[nodiscard]] const Gas& gas() const noexcept { return gas_; }
+  [[nodiscard]] const D& dem() const noexcept { return dem_; }
+  [[nodiscard]] D& dem() noexcept { return dem_; }
+  [[nodiscard]] const Scheme& scheme() const noexcept { return scheme_; }
+  [[nodiscard]] const Erosion<L, S>& erosion() const noexcept { return erosion_; }
+  [[nodiscard]] const HandOff& hand_off() const noexcept { return hand_off_; }
+  [[nodiscard]] double parcel_weight() const noexcept { return scheme_.settings.parcel_weight; }
+  /// The stage-2 time-averaged field (after run_plume / resume_plume).
+  [[nodiscard]] const gas::GasField& plume_field() const {
+    require(plume_field_.has_value(), "PlumeSurface: no stage-2 field yet");
+    return *plume_field_;
+  }
+  /// The stage-4 field (TwoWay, after run_two_way).
+  [[nodiscard]] const gas::GasField& two_way_field() const {
+    require(two_way_field_.has_value(), "PlumeSurface: no stage-4 field (TwoWay only, after run_two_way)");
+    return *two_way_field_;
+  }
+  /// The field the grains saw last (stage 4's once it exists, else stage 2's).
+  [[nodiscard]] const gas::GasField& current_field() const { return two_way_field_ ? *two_way_field_ : plume_field(); }
+  /// The ground rings (from the gas's ground surface elements) and the erosion injector.
+  [[nodiscard]] const erosion::Injector<S>& injector() const {
+    require(injector_.has_value(), "PlumeSurface: no injector before stage 2");
+    return *injector_;
+  }
+  /// The loads per ground ring of the last gas field (stage 2, then stage 4) and the erosion
+  /// flux [kg/(m^2 s)] they give (0 beyond the erosion radius).
+  [[nodiscard]] std::span<const erosion::SurfaceLoad> loads() const noexcept { return loads_; }
+  [[nodiscard]] std::span<const double> erosion_flux() const noexcept { return flux_; }
+  /// Stage 2's loads and flux (kept for the one- vs two-way comparison).
+  [[nodiscard]] std::span<const erosion::SurfaceLoad> plume_loads() const noexcept { return plume_loads_; }
+  [[nodiscard]] std::span<const double> plume_erosion_flux() const noexcept { return plume_flux_; }
+  /// The erosion law in use (with the calibrated coefficient).
+  [[nodiscard]] const L& law() const noexcept { return erosion_.law; }
+  /// The grain phase averaged over the sampling window of stage 3 or 5 (on the gas grid).
+  [[nodiscard]] const coupling::GrainPhaseSampler& grain_phase(int stage) const {
+    require(stage == 3 || stage == 5, "grain_phase: stage must be 3 or 5");
+    const auto& p = stage == 3 ? phase3_ : phase5_;
+    require(p.has_value(), "grain_phase: stage " + std::to_string(stage) + " has not sampled yet");
+    return *p;
+  }
+  [[nodiscard]] MassLedger mass_ledger() const {
+    MassLedger m;
+    const double w = parcel_weight();
+    if (injector_) {
+      m.eroded = injector_->total_eroded();
+      m.held = injector_->total_held();
+      m.released = injector_->total_released();
+      for (const long long k : injector_->released_grains()) m.released_grains += k;
+    }
+    const auto& g = dem_.grains();
+    for (Index i = 0; i < g.size(); ++i) m.in_domain += w * g.mass(i);
+    m.in_domain_grains = g.size();
+    m.departed = departed_mass_;
+    m.departed_grains = departed_grains_;
+    return m;
+  }
+  /// Real momentum carried out through the outlets [N s] (plume frame).
+  [[nodiscard]] const Vec3& departed_momentum() const noexcept { return departed_momentum_; }
+  /// Real kinetic energy of the grains in the domain [J].
+  [[nodiscard]] double grain_kinetic_energy() const { return parcel_weight() * dem_.kinetic_energy(); }
+  /// Every departure so far (plume frame), in order.
+  [[nodiscard]] const std::vector<DepartingGrain>& departures() const noexcept { return departures_; }
+  /// Which stage last ran (0 before stage 2).
+  [[nodiscard]] int stage() const noexcept { return stage_; }
+
+ private:
+  // A DSMC run to a steady near field, then sampled (stages 2 and 4); `step` advances one
+  // gas step (stage 2: the gas alone; stage 4: the coupled step).
+  template <class StepF>
+  void gas_stage(const GasStageSettings& s, StageReport& r, StepF&& step) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double time0 = gas_.time();
+    const auto& grid = gas_.grid();
+    // The populations of the ground cells at r = 2, 5 and 10 m (inside the grid) and the
+    // molecules within the near-field radius.
+    std::vector<std::uint32_t> probes;
+    for (const double rr : {2.0, 5.0, 10.0}) {
+      const auto c = grid.find_cell(Vec3(ground_.ground + 1e-6, rr, 0.0));
+      if (c) probes.push_back(*c);
+    }
+    gas::SteadyStateDetector detector(1 + probes.size(), s.steady);
+    std::vector<double> q(1 + probes.size());
+    auto near_field = [&] {
+      std::fill(q.begin(), q.end(), 0.0);
+      const auto& st = gas_.store();
+      for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
+        const std::uint32_t c = st.cell(i);
+        if (c >= gas_.cell_count()) continue;
+        const double* p = st.position(i);
+        if (std::sqrt(p[1] * p[1] + p[2] * p[2]) < s.near_field_radius) q[0] += gas_.weight_factor(c);
+        for (std::size_t k = 0; k < probes.size(); ++k)
+          if (c == probes[k]) q[1 + k] += 1.0;
+      }
+      return std::span<const double>(q);
+    };
+    Progress progress(static_cast<double>(s.max_steps + s.sample_steps), "stage " + std::to_string(r.stage), "steps");
+    long long k = 0;
+    for (; k < s.max_steps && !detector.steady(); ++k) {
+      step(*this);
+      detector.add(near_field());
+      progress.update(static_cast<double>(k + 1));
+    }
+    r.steady = detector.steady();
+    r.transient_steps = k;
+    gas_.start_sampling(s.batch_steps);
+    gas_.start_surface_sampling(s.batch_steps);
+    for (long long j = 0; j < s.sample_steps; ++j) {
+      step(*this);
+      progress.update(static_cast<double>(s.max_steps + j + 1));
+    }
+    progress.finish();
+    r.ran = true;
+    r.steps = k + s.sample_steps;
+    r.simulated_time = gas_.time() - time0;
+    r.molecules = static_cast<double>(gas_.store().size());
+    r.grains = dem_.grains().size();
+    r.grain_kinetic_energy = grain_kinetic_energy();
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stage_ = r.stage;
+  }
+
+  // The ground rings, the loads of a gas field, the erosion law's calibration (stage 2) and
+  // the flux per ring.
+  void after_gas_field(const gas::GasField& field, StageReport& r, bool calibrate) {
+    const gas::SurfaceSampler& ss = gas_.surface_sampler();
+    std::vector<gas::SurfaceSampler::Element> elements;
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t e = 0; e < ss.size(); ++e) {
+      const auto& el = ss.element(e);
+      if (std::abs(std::abs(el.normal[0]) - 1.0) < 1e-12 && el.centre[0] == ground_.ground) {
+        elements.push_back(el);
+        ids.push_back(e);
+      }
+    }
+    if (elements.empty())
+      throw invalid_argument("PlumeSurface: the gas has no sampled ring elements on the ground plane x = " +
+                             regolith::detail::format_value(ground_.ground) +
+                             " m (BoxWalls::wall(0, Side::lower, T, U, rings))");
+    // Rings sorted by radius, and the element of each.
+    std::vector<std::size_t> order(elements.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return elements[a].extent.lower[1] < elements[b].extent.lower[1]; });
+    std::vector<gas::SurfaceSampler::Element> sorted;
+    std::vector<std::uint32_t> sorted_ids;
+    for (const std::size_t i : order) {
+      sorted.push_back(elements[i]);
+      sorted_ids.push_back(ids[i]);
+    }
+    erosion::GroundRings rings = erosion::rings_from_elements(sorted);
+    std::vector<erosion::SurfaceLoad> loads = erosion::loads_above(gas_.grid(), field, sorted, erosion_.load_height);
+    if (erosion_.wall_shear) loads = erosion::with_wall_shear(std::move(loads), ss, sorted_ids);
+    // Only the erosion zone erodes: rings whose outer radius is within erosion_radius.
+    std::vector<double> areas(rings.rings());
+    for (std::size_t i = 0; i < rings.rings(); ++i)
+      areas[i] = rings.edges[i + 1] <= erosion_.erosion_radius * (1.0 + 1e-12) ? rings.area(i) : 0.0;
+    if constexpr (erodes && requires(L l) { l.coefficient; }) {
+      if (calibrate && erosion_.calibrate_at_height)
+        erosion_.law =
+            erosion::calibrate_coefficient(erosion_.law, areas, loads, erosion_.apollo(*erosion_.calibrate_at_height));
+    }
+    (void)calibrate;
+    flux_.assign(rings.rings(), 0.0);
+    for (std::size_t i = 0; i < rings.rings(); ++i)
+      if (areas[i] > 0.0) flux_[i] = erosion_.law.mass_flux(loads[i]);
+    r.erosion_rate = erosion::total_rate(erosion_.law, areas, loads);
+    if constexpr (requires(L l) { l.coefficient; }) r.erosion_coefficient = erosion_.law.coefficient;
+    loads_ = std::move(loads);
+    if (!injector_) {
+      injector_.emplace(std::move(rings), erosion_.injector, erosion_.sizes);
+      plume_loads_ = loads_;
+      plume_flux_ = flux_;
+    }
+  }
+
+  // Releases this interval's eroded grains into the Dem.
+  void erode_and_release(double dt) {
+    if constexpr (erodes) {
+      for (const erosion::ErodedGrain& g : injector_->erode(flux_, dt)) dem_.insert(g.init);
+    } else {
+      (void)dt;
+    }
+  }
+
+  // Departures of the last advance: counted, kept, handed off.
+  void collect_departures() {
+    std::vector<grain::Departure> gone = dem_.take_departures();
+    if (gone.empty()) return;
+    const double w = parcel_weight();
+    const std::size_t first = departures_.size();
+    for (const grain::Departure& d : gone) {
+      departed_mass_ += w * d.mass;
+      departed_momentum_ += w * d.mass * d.velocity;
+      ++departed_grains_;
+      DepartingGrain g;
+      g.id = d.id;
+      g.position = d.position;
+      g.velocity = d.velocity;
+      g.time = d.time;
+      g.diameter = 2.0 * d.radius;
+      g.mass = d.mass;
+      g.weight = w;
+      departures_.push_back(g);
+    }
+    if constexpr (hands_off)
+      hand_off_.add(std::span<const DepartingGrain>(departures_.data() + first, departures_.size() - first));
+  }
+
+  // Stages 3 and 5: grains in a frozen field.
+  const StageReport& grain_stage(int stage, const gas::GasField& field, const GrainStageSettings& s) {
+    s.validate();
+    StageReport& r = reports_[static_cast<std::size_t>(stage - 2)];
+    r = StageReport{};
+    r.stage = stage;
+    const auto t0 = std::chrono::steady_clock::now();
+    const double dt = s.interval > 0.0 ? s.interval : gas_.settings().time_step;
+    const auto frozen = detail::frozen_of(scheme_);
+    coupling::FieldCoupler coupler(field, dem_, frozen);
+    coupler.set_grain_step_bound(grain_step_);
+    auto& phase = stage == 3 ? phase3_ : phase5_;
+    phase.emplace(field, s.batch_samples);
+    gas::SteadyStateDetector detector(2, s.steady);
+    const double w = parcel_weight();
+    const auto max_intervals = static_cast<long long>(std::ceil(s.max_time / dt * (1.0 - 1e-12)));
+    const auto min_intervals = static_cast<long long>(std::ceil(s.min_time / dt * (1.0 - 1e-12)));
+    const auto sample_intervals = std::max<long long>(1, std::llround(s.sample_time / dt));
+    Progress progress(static_cast<double>(max_intervals + sample_intervals), "stage " + std::to_string(stage),
+                      "intervals");
+    long long k = 0;
+    auto interval = [&] {
+      erode_and_release(dt);
+      coupler.advance(dt);
+      collect_departures();
+      if (observer_) observer_(*this, stage);
+    };
+    for (; k < max_intervals && !(detector.steady() && k >= min_intervals); ++k) {
+      interval();
+      const double counts[2] = {w * static_cast<double>(dem_.grains().size()), grain_kinetic_energy()};
+      detector.add(counts);
+      progress.update(static_cast<double>(k + 1));
+    }
+    r.steady = detector.steady();
+    r.transient_steps = k;
+    for (long long j = 0; j < sample_intervals; ++j) {
+      interval();
+      if ((j + 1) % s.sample_every == 0) phase->sample(field, dem_, w);
+      progress.update(static_cast<double>(max_intervals + j + 1));
+    }
+    progress.finish();
+    r.ran = true;
+    r.steps = k + sample_intervals;
+    r.simulated_time = static_cast<double>(r.steps) * dt;
+    r.grains = dem_.grains().size();
+    r.grain_kinetic_energy = grain_kinetic_energy();
+    r.coupling = coupler.ledger();
+    r.erosion_rate = reports_[0].erosion_rate;
+    if (two_way_field_) r.erosion_rate = reports_[2].erosion_rate;
+    if constexpr (requires(L l) { l.coefficient; }) r.erosion_coefficient = erosion_.law.coefficient;
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    grain_step_ = coupler.grain_step_bound();
+    grains_done_ = true;
+    stage_ = stage;
+    return r;
+  }
+
+  Gas gas_;
+  D dem_;
+  Scheme scheme_;
+  Erosion<L, S> erosion_;
+  HandOff hand_off_;
+  PlumeFrame ground_;
+  double grain_step_ = 0.0;
+  bool plume_done_ = false, grains_done_ = false;
+  int stage_ = 0;
+  std::optional<gas::GasField> plume_field_, two_way_field_;
+  std::optional<erosion::Injector<S>> injector_;
+  std::vector<erosion::SurfaceLoad> loads_, plume_loads_;
+  std::vector<double> flux_, plume_flux_;
+  std::optional<coupling::GrainPhaseSampler> phase3_, phase5_;
+  std::vector<DepartingGrain> departures_;
+  double departed_mass_ = 0.0;
+  Vec3 departed_momentum_ = Vec3::Zero();
+  long long departed_grains_ = 0;
+  std::array<StageReport, 4> reports_{};
+  Observer observer_;
+};
+
+}  // namespace regolith::scene

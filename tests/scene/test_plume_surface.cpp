@@ -1,0 +1,259 @@
+// The staged plume-surface scene at smoke scale (scene/plume_surface.hpp): a small H2O plume
+// (0.4 m exit radius 1.6 m above a 200 K diffuse ground, 20 cm cells), 0.5 mm grains eroded
+// by a power law calibrated to eq. 27, Table II contacts, lunar gravity. Checks invariants
+// against values that do not come from the scene: eq. 27's rate (0.6392 kg/s at 4 m), exact
+// mass and grain counts, the coupling's momentum and energy balance, the absence of stage 4
+// with OneWay, a bitwise resume of stage 2.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <regolith/coupling.hpp>
+#include <regolith/erosion.hpp>
+#include <regolith/gas.hpp>
+#include <regolith/grain.hpp>
+#include <regolith/scene.hpp>
+
+#include "regolith_test.hpp"
+
+using namespace regolith;
+
+namespace {
+
+constexpr double top = 2.0, radius = 3.0, cell = 0.2, exit_height = 1.6, exit_radius = 0.4;
+constexpr double diameter = 0.5e-3, weight = 500.0;
+
+auto make_gas(std::uint64_t seed = 7) {
+  const gas::Mixture h2o(gas::species("H2O"));
+  const double m = h2o[0].mass;
+  const gas::AxisymmetricGrid grid(0.0, top, radius, {static_cast<int>(top / cell), static_cast<int>(radius / cell)},
+                                   true, 0.5 * exit_radius / radius);
+  const gas::DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
+                               {gas::InflowState{1.03e-3 / m, 553.0, Vec3(-2779.0, 0, 0)}}, m);
+  const double dt = 2e-5, emitted = 150.0;
+  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / radius, 0.5 * exit_radius / radius);
+  const double fn = nozzle.number_rate() * dt / (emitted * w_nozzle);
+  const int rings = static_cast<int>(radius / cell);
+  gas::Dsmc sim(grid, h2o, gas::Vhs(h2o), gas::LarsenBorgnakke(h2o), gas::DsmcSettings{dt, fn, seed, 10.0}, nozzle,
+                gas::BoxWalls(grid, gas::Diffuse{})
+                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), rings)
+                    .vacuum(0, gas::Side::upper)
+                    .vacuum(1, gas::Side::upper));
+  sim.reset_sigma_g_max(553.0);
+  return sim;
+}
+
+auto make_dem() {
+  grain::DemSettings s;
+  s.time_step = grain::plume_surface_time_step(diameter);  // Table III's rule
+  s.domain.lo = Vec3(0.0, -radius, -radius);
+  s.domain.hi = Vec3(top, radius, radius);
+  grain::Dem<grain::LinearSpringDashpot, grain::VelocityVerlet, grain::Gravity> dem(
+      {grain::Material::lunar_regolith()}, s, grain::LinearSpringDashpot{}, grain::VelocityVerlet{},
+      grain::Gravity{Vec3(-lunar::surface_gravity_dem, 0, 0)});
+  dem.add_wall(grain::Wall::contact(Vec3::Zero(), Vec3::UnitX(), 0, "ground"));
+  dem.add_wall(grain::Wall::outlet(Vec3(top, 0, 0), -Vec3::UnitX(), "top"));
+  dem.add_wall(grain::Wall::cylinder_outlet(Vec3::Zero(), Vec3::UnitX(), radius, "side"));
+  return dem;
+}
+
+using Law = erosion::PowerLaw<>;
+
+erosion::InjectorSettings injector() {
+  erosion::InjectorSettings i;
+  i.parcel_weight = weight;
+  i.seed = 11;
+  return i;
+}
+
+scene::Erosion<Law> erosion_setup() {
+  scene::Erosion<Law> e;
+  e.law.coefficient = 1.0;  // replaced by the calibration
+  e.sizes = erosion::Monodisperse{diameter};
+  e.injector = injector();
+  e.erosion_radius = 2.0;
+  e.calibrate_at_height = 4.0;
+  return e;
+}
+
+template <class Scheme>
+auto make_scene(Scheme scheme) {
+  scheme.settings.parcel_weight = weight;
+  return scene::PlumeSurface(make_gas(), make_dem(), scheme, erosion_setup());
+}
+
+scene::Stages smoke_stages() {
+  scene::Stages s;
+  s.plume = {.max_steps = 100, .sample_steps = 40, .batch_steps = 20};
+  s.grains = {.max_time = 4e-3, .sample_time = 2e-3, .sample_every = 5};
+  s.two_way = {.max_steps = 30, .sample_steps = 40, .batch_steps = 20};
+  s.grains_again = {.max_time = 2e-3, .sample_time = 2e-3, .sample_every = 5};
+  return s;
+}
+
+template <class Scene>
+void check_grains_finite(const Scene& sc) {
+  const auto& g = sc.dem().grains();
+  for (Index i = 0; i < g.size(); ++i) {
+    REQUIRE(g.position(i).allFinite());
+    REQUIRE(g.velocity(i).allFinite());
+    REQUIRE(std::isfinite(g.temperature(i)));
+  }
+}
+
+template <class Scene>
+void check_mass_ledger(const Scene& sc) {
+  const scene::MassLedger m = sc.mass_ledger();
+  CHECK(m.released_grains > 0);
+  CHECK(m.released_grains == m.in_domain_grains + m.departed_grains);  // integers: exact
+  CHECK(std::abs(m.imbalance()) <= 1e-12 * m.released);
+  CHECK(std::abs(m.eroded - m.held - m.released) <= 1e-12 * m.eroded);
+  // W real grains of rho pi d^3 / 6 per simulated grain.
+  const double parcel = weight * 2700.0 * std::numbers::pi / 6.0 * diameter * diameter * diameter;
+  CHECK(m.released == doctest::Approx(parcel * static_cast<double>(m.released_grains)).epsilon(1e-12));
+  CHECK(m.held < parcel * static_cast<double>(sc.injector().rings().rings()));
+}
+
+}  // namespace
+
+TEST_CASE("PlumeSurface smoke: TwoWay stages 2-5 keep mass, momentum and energy books and stay finite") {
+  auto sc = make_scene(coupling::TwoWay<coupling::WithHeat>{});
+  const scene::Stages stages = smoke_stages();
+  const auto& r2 = sc.run_plume(stages.plume);
+  CHECK(r2.ran);
+  CHECK(r2.molecules > 1000);
+  // Eq. 27 read with h in km: 2.2 e^(-0.309 * 4) kg/s = 0.6392 kg/s (independent number).
+  CHECK(r2.erosion_rate == doctest::Approx(2.2 * std::exp(-0.309 * 4.0)).epsilon(1e-12));
+  CHECK(r2.erosion_rate == doctest::Approx(0.6392).epsilon(1e-4));
+  CHECK(r2.erosion_coefficient > 0.0);
+  // Rings beyond the erosion radius do not erode.
+  const auto& rings = sc.injector().rings();
+  for (std::size_t i = 0; i < rings.rings(); ++i)
+    if (rings.edges[i + 1] > 2.0 + 1e-9) CHECK(sc.erosion_flux()[i] == 0.0);
+
+  const auto& r3 = sc.run_grains(stages.grains);
+  CHECK(r3.ran);
+  check_grains_finite(sc);
+  check_mass_ledger(sc);
+  // Everything eroded in stage 3 came at eq. 27's rate over the stage's time.
+  CHECK(sc.mass_ledger().eroded == doctest::Approx(r2.erosion_rate * r3.simulated_time).epsilon(1e-9));
+  // Grains are blown away from the axis and heated by the wall jet.
+  {
+    const auto& g = sc.dem().grains();
+    REQUIRE(g.size() > 20);
+    double vr = 0, t = 0, ke0 = 0;
+    for (Index i = 0; i < g.size(); ++i) {
+      const Vec3 x = g.position(i), v = g.velocity(i);
+      const double r = std::hypot(x[1], x[2]);
+      vr += (x[1] * v[1] + x[2] * v[2]) / r;
+      t += g.temperature(i);
+      ke0 += 0.5 * g.mass(i) * v.squaredNorm();
+    }
+    vr /= static_cast<double>(g.size());
+    t /= static_cast<double>(g.size());
+    CHECK(vr > 1.0);   // [m/s] outward on average (they start at rest)
+    CHECK(t > 200.0);  // released at 200 K, in gas at several hundred K
+    CHECK(ke0 > 0.0);
+    for (const auto& d : sc.departures()) CHECK(d.position.norm() > 0.0);
+  }
+  CHECK(r3.coupling.kicks > 0u);
+
+  const std::uint64_t steps_before = static_cast<std::uint64_t>(sc.gas().step_count());
+  const auto& r4 = sc.run_two_way(stages.two_way);
+  CHECK(r4.ran);
+  CHECK(static_cast<std::uint64_t>(sc.gas().step_count()) == steps_before + static_cast<std::uint64_t>(r4.steps));
+  // The gas's axial momentum loss is the grains' gain (the axial component is frame-free):
+  // grains + applied to the gas + still owed = 0, and the same for energy.
+  const auto& l = r4.coupling;
+  const double scale = l.impulse_to_grains.norm();
+  REQUIRE(scale > 0.0);
+  CHECK(std::abs(l.impulse_to_grains[0] + l.impulse_to_gas[0] + l.pending_impulse[0]) <= 1e-12 * scale);
+  const double e_grains = l.work_on_grains + l.heat_to_grains;
+  CHECK(std::abs(e_grains + l.energy_to_gas + l.pending_energy) <= 1e-12 * std::abs(e_grains));
+  check_mass_ledger(sc);
+
+  const auto& r5 = sc.run_grains_again(stages.grains_again);
+  CHECK(r5.ran);
+  for (int k = 2; k <= 5; ++k)
+    MESSAGE("stage " << k << ": " << sc.report(k).steps << " steps, " << sc.report(k).wall_seconds << " s, "
+                     << sc.report(k).grains << " grains, " << sc.report(k).molecules << " molecules");
+  CHECK(&sc.current_field() == &sc.two_way_field());
+  check_grains_finite(sc);
+  check_mass_ledger(sc);
+  // The grain phase on the gas grid is finite where grains were sampled.
+  const auto& phase = sc.grain_phase(5);
+  double grains_seen = 0;
+  for (std::uint32_t c = 0; c < phase.cell_count(); ++c) {
+    const auto f = phase.mean(c);
+    grains_seen += f.grains;
+    if (f.grains > 0) {
+      CHECK(std::isfinite(f.volume_fraction));
+      CHECK(std::isfinite(f.temperature));
+    }
+  }
+  CHECK(grains_seen > 0);
+}
+
+TEST_CASE("PlumeSurface smoke: OneWay has no stage 4; the gas does not step after stage 2") {
+  auto sc = make_scene(coupling::OneWay<coupling::NoHeat>{});
+  scene::Stages stages = smoke_stages();
+  stages.grains.max_time = 2e-3;
+  sc.run(stages);
+  CHECK_FALSE(sc.report(4).ran);
+  CHECK(sc.report(4).coupling.steps == 0);
+  CHECK(sc.gas().step_count() == sc.report(2).steps);
+  CHECK(&sc.current_field() == &sc.plume_field());
+  CHECK(sc.report(5).ran);
+  check_mass_ledger(sc);
+  // NoHeat: grains keep their release temperature.
+  const auto& g = sc.dem().grains();
+  for (Index i = 0; i < g.size(); ++i) CHECK(g.temperature(i) == 200.0);
+}
+
+TEST_CASE("PlumeSurface: stage 2 saved and resumed gives the same field and the same grains, bitwise") {
+  const auto path = std::filesystem::temp_directory_path() / "regolith_test_plume_surface_stage2.bin";
+  scene::Stages stages = smoke_stages();
+  stages.plume.max_steps = 60;
+  stages.plume.sample_steps = 40;
+  stages.grains.max_time = 1e-3;
+  stages.grains.sample_time = 1e-3;
+  auto a = make_scene(coupling::OneWay<coupling::WithHeat>{});
+  a.run_plume(stages.plume);
+  a.save_plume(path);
+  auto b = make_scene(coupling::OneWay<coupling::WithHeat>{});
+  CHECK(b.resume_plume(path).resumed);
+  std::filesystem::remove(path);
+  const auto& fa = a.plume_field();
+  const auto& fb = b.plume_field();
+  for (std::uint32_t k = 0; k < fa.column_count(); ++k) {
+    const auto ca = fa.column(k), cb = fb.column(k);
+    for (std::size_t c = 0; c < ca.size(); ++c) REQUIRE(std::memcmp(&ca[c], &cb[c], sizeof(double)) == 0);
+  }
+  CHECK(a.report(2).erosion_coefficient == b.report(2).erosion_coefficient);
+  a.run_grains(stages.grains);
+  b.run_grains(stages.grains);
+  REQUIRE(a.dem().grains().size() == b.dem().grains().size());
+  for (Index i = 0; i < a.dem().grains().size(); ++i) {
+    CHECK(a.dem().grains().position(i) == b.dem().grains().position(i));
+    CHECK(a.dem().grains().velocity(i) == b.dem().grains().velocity(i));
+  }
+}
+
+TEST_CASE("PlumeSurface: bad set-ups are refused with the parameter named") {
+  auto scheme = coupling::OneWay<>{};
+  scheme.settings.parcel_weight = 2.0 * weight;  // differs from the injector's
+  CHECK_THROWS_WITH_AS(scene::PlumeSurface(make_gas(), make_dem(), scheme, erosion_setup()),
+                       doctest::Contains("parcel weight"), invalid_argument);
+  auto e = erosion_setup();
+  e.injector.grain_density = 3000.0;
+  CHECK_THROWS_WITH_AS(
+      scene::PlumeSurface(make_gas(), make_dem(), coupling::OneWay<>{.settings = {.parcel_weight = weight}}, e),
+      doctest::Contains("grain_density"), invalid_argument);
+  auto sc = make_scene(coupling::OneWay<>{});
+  CHECK_THROWS_WITH_AS(sc.run_grains(), doctest::Contains("stage 2"), invalid_argument);
+  scene::GrainStageSettings bad;
+  bad.max_time = -1.0;
+  CHECK_THROWS_WITH_AS(bad.validate(), doctest::Contains("max_time"), invalid_argument);
+}
