@@ -139,11 +139,16 @@ inline void write_vtk_points(const std::string& path, const Array3X& positions, 
   detail::write_attributes(out, "POINT_DATA", n, fields);
 }
 
-/// Polylines (trajectories), one per inner vector, points in order [m].
+/// Polylines (trajectories), one per inner vector, points in order [m], with attributes:
+/// line_fields hold one value per line (CELL_DATA: a grain's id, its diameter), point_fields one
+/// per point in the order of the lines (POINT_DATA: time, speed along the line).
 inline void write_vtk_polylines(const std::string& path, const std::vector<std::vector<Vec3>>& lines,
+                                const VtkFields& line_fields, const VtkFields& point_fields,
                                 const std::string& title = "") {
   for (const auto& l : lines)
     for (const auto& p : l) detail::require_finite_values("polyline points", p.data(), 3);
+  detail::require_finite(line_fields);
+  detail::require_finite(point_fields);
   auto out = detail::open_vtk(path, title);
   std::size_t n = 0;
   for (const auto& l : lines) n += l.size();
@@ -157,6 +162,14 @@ inline void write_vtk_polylines(const std::string& path, const std::vector<std::
     for (std::size_t i = 0; i < l.size(); ++i) out << ' ' << k++;
     out << '\n';
   }
+  detail::write_attributes(out, "CELL_DATA", lines.size(), line_fields);
+  detail::write_attributes(out, "POINT_DATA", n, point_fields);
+}
+
+/// Polylines (trajectories), one per inner vector, points in order [m].
+inline void write_vtk_polylines(const std::string& path, const std::vector<std::vector<Vec3>>& lines,
+                                const std::string& title = "") {
+  write_vtk_polylines(path, lines, VtkFields{}, VtkFields{}, title);
 }
 
 /// What read_vtk finds in a legacy ASCII file written above.
