@@ -87,3 +87,14 @@ if(regolith_vtk_python)
                    $<TARGET_FILE:grain_phase_vtk_samples> ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_grain_phase)
   set_tests_properties(vtk_readback_grain_phase PROPERTIES LABELS "io;coupling" SKIP_RETURN_CODE 77)
 endif()
+
+# Grain trajectories (scene/grain_statistics.hpp TrajectoryRecorder): polylines with per-line and
+# per-point fields in the meridian plane and in 3D, read back by VTK's own reader.
+add_executable(grain_statistics_vtk_samples scene/grain_statistics_vtk_samples.cpp)
+target_link_libraries(grain_statistics_vtk_samples PRIVATE regolith::regolith regolith_dev)
+if(regolith_vtk_python)
+  add_test(NAME vtk_readback_grain_statistics
+           COMMAND ${regolith_vtk_python} ${CMAKE_CURRENT_SOURCE_DIR}/io/vtk_readback.py
+                   $<TARGET_FILE:grain_statistics_vtk_samples> ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_grain_statistics)
+  set_tests_properties(vtk_readback_grain_statistics PROPERTIES LABELS "io;scene" SKIP_RETURN_CODE 77)
+endif()
