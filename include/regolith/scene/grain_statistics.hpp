@@ -264,6 +264,7 @@ class RadialCrossings {
     const double* radii = s_.radii.data();
     const std::uint32_t previous = stamp_ - 1, current = stamp_;
     const int kk = static_cast<int>(K);
+    std::int8_t* fl = flags_.data();
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)
 #endif
@@ -280,21 +281,32 @@ class RadialCrossings {
       const double r2_old = prev_r2_[static_cast<std::size_t>(j)];
       for (int k = 0; k < kk; ++k) {
         const double R2 = radii[k] * radii[k];
-        flags_[is * K + static_cast<std::size_t>(k)] =
-            r2_old < R2 && r2 >= R2 ? std::int8_t{1} : (r2_old >= R2 && r2 < R2 ? std::int8_t{-1} : std::int8_t{0});
+        // inside before minus inside now: +1 outward, -1 inward, 0 neither (no branch)
+        fl[is * K + static_cast<std::size_t>(k)] = static_cast<std::int8_t>(int{r2_old < R2} - int{r2 < R2});
       }
     }
-    // The records, in grain order, by one thread (crossings are few).
+    // The records, in grain order, by one thread (crossings are few: the flags are skipped 8 at
+    // a time).
     const double* v = g.v_data();
-    for (Index i = 0; i < n; ++i) {
-      const auto is = static_cast<std::size_t>(i);
-      for (std::size_t k = 0; k < K; ++k) {
-        const std::int8_t f = flags_[is * K + k];
-        if (f == 0) continue;
-        const auto j = static_cast<std::size_t>(old_slot_[is]);
-        records_[k].push_back(interpolate(f > 0, s_.radii[k], &prev_x_[3 * j], &prev_v_[3 * j], last_time_, &x[3 * i],
-                                          &v[3 * i], time, g, i));
+    const std::size_t nf = flags_.size();
+    for (std::size_t f = 0; f < nf;) {
+      if (f + 8 <= nf) {
+        std::uint64_t word;
+        std::memcpy(&word, fl + f, 8);
+        if (word == 0) {
+          f += 8;
+          continue;
+        }
       }
+      const std::int8_t flag = fl[f];
+      if (flag != 0) {
+        const std::size_t is = f / K, k = f % K;
+        const auto i = static_cast<Index>(is);
+        const auto j = static_cast<std::size_t>(old_slot_[is]);
+        records_[k].push_back(interpolate(flag > 0, s_.radii[k], &prev_x_[3 * j], &prev_v_[3 * j], last_time_,
+                                          &x[3 * i], &v[3 * i], time, g, i));
+      }
+      ++f;
     }
     prev_x_.assign(x, x + 3 * n);
     prev_v_.assign(v, v + 3 * n);
@@ -785,15 +797,22 @@ class HeightProfile {
     for (Index i = 0; i < n; ++i) max_id = std::max(max_id, g.id(i));
     if (n > 0 && by_id_.size() <= max_id) by_id_.resize(max_id + 1, nan());
     const auto& e = s_.radial_edges;
+    const std::size_t nb = envelope_.size();
+    const double inv_step = nb > 0 ? static_cast<double>(nb) / (e.back() - e.front()) : 0.0;
     for (Index i = 0; i < n; ++i) {
       const double h = x[3 * i] - s_.ground;
       double& m = by_id_[static_cast<std::size_t>(g.id(i))];
       if (!(m >= h)) m = h;  // NaN (first sight) or a new maximum
       if (!(max_ >= h)) max_ = h, max_id_ = g.id(i), max_time_ = time;
       if (!envelope_.empty()) {
-        const double r = std::hypot(x[3 * i + 1], x[3 * i + 2]);
+        // sqrt, not hypot (several times slower): |y|, |z| << 1e150 in any plume domain
+        const double r = std::sqrt(x[3 * i + 1] * x[3 * i + 1] + x[3 * i + 2] * x[3 * i + 2]);
         if (r >= e.front() && r < e.back()) {
-          const auto b = static_cast<std::size_t>(std::upper_bound(e.begin(), e.end(), r) - e.begin()) - 1;
+          // the annulus as if the edges were uniform, checked against the edges themselves
+          // (a binary search only when they are not: its branches cost more than the rest)
+          auto b = std::min(nb - 1, static_cast<std::size_t>((r - e.front()) * inv_step));
+          if (r < e[b] || r >= e[b + 1])
+            b = static_cast<std::size_t>(std::upper_bound(e.begin(), e.end(), r) - e.begin()) - 1;
           if (!(envelope_[b] >= h)) envelope_[b] = h;
         }
       }
