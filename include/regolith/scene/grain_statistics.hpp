@@ -1,14 +1,18 @@
-// Grain-side diagnostics of the plume-surface scene (plume-surface-dsmc-dem.txt section III,
+// Grain-side diagnostics of the plume-surface scene (plume-surface-dsmc-dem.txt section III C-E,
 // issue 15), as observers of any grain::Grains store (so any Dem contact law):
-//   * RadialCrossings: grains crossing the cylinders r = R about the plume axis (the reference's
-//     extraction lines at 15 m and 35 m): speed, radial and vertical speed, the "angle of
-//     movement" atan2(v_x, v_r) of Fig. 14(b) (2-15 degrees), temperature and size of each
-//     crossing, and the mass flux W m / T and momentum flux W m v / T through each cylinder;
-//   * TrajectoryRecorder: the paths of chosen grains as VTK polylines in the meridian plane
-//     (r, height) and in 3D;
-//   * HeightProfile: the maximum height grains reach (the reference's 2 m without grain-grain
-//     contacts against > 4 m with them), overall, as a quantile of per-grain maxima, and as an
-//     envelope against r;
+//   * RadialCrossings: grains crossing the cylinders r = R about the plume axis (the vertical
+//     extraction lines 15 m and 35 m from the nozzle centreline of sections III C and E, an
+//     axisymmetric line being a cylinder): speed, radial and vertical speed, the angle of
+//     movement atan(V_v / V_H) of Fig. 14(b) as atan2(v_x, v_r) (conclusion (1): 2-15 degrees at
+//     15 m), temperature and size of each crossing, and the mass flux W m / T and momentum flux
+//     W m v / T through each cylinder. Crossing statistics are FLUX-weighted (a grain counts once
+//     per crossing), while the reference's line profiles are field averages over the grains
+//     present (density-weighted): fast grains weigh more here, by their share of the flux;
+//   * TrajectoryRecorder: the paths of chosen grains (Fig. 13) as VTK polylines in the meridian
+//     plane (r, height) and in 3D;
+//   * HeightProfile: the maximum height grains reach (section III C, Fig. 16: 2 m without
+//     grain-grain contacts against > 4 m with them), overall, as a quantile of per-grain maxima,
+//     and as an envelope against r;
 //   * OutflowLedger: mass, momentum and kinetic energy of the grains leaving through each outlet
 //     (grain::Departure), in totals and as rates over a time window.
 // Frames: gas/axisymmetric.hpp's and scene/hand_off.hpp's: x is the plume axis measured as HEIGHT
