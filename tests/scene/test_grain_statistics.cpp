@@ -108,7 +108,7 @@ TEST_CASE("Crossings of r = R are found where the straight path meets the cylind
   CHECK(find(r15, 2, true) == nullptr);  // inward is not outward
   CHECK(std::abs(c_in->angle) == rel(180.0, 1e-14));
   for (const auto& c : r15) CHECK((c.id != 3 && c.id != 4));  // appeared outside, or on R
-  CHECK(r15.size() == 4);  // 0 out, 1 in and out, 2 in
+  CHECK(r15.size() == 4);                                     // 0 out, 1 in and out, 2 in
   // id 0 reaches 35 m at t = 0.23 > 0.16: nothing there yet.
   CHECK(rc.records(1).empty());
 
@@ -171,9 +171,17 @@ TEST_CASE("Fluxes, counts and W-weighted distributions at a cylinder equal the h
   CHECK(rc.quantile(0, sc::CrossingQuantity::speed, 0.4, 0.0, window) == rel(std::hypot(20.0, 80.0), 1e-14));
   // the whole record: all six
   CHECK(rc.summary(0).outward == 6);
+  // by size: diameters in [1, 2) mm are grains 0 (1 mm, 100.5 m/s) and 4 (1.6 mm, 82.5 m/s)
+  const auto mid = rc.summary(0, 0.0, window, {1e-3, 2e-3});
+  CHECK(mid.outward == 2);
+  CHECK(mid.mass_flux == rel(W * (g.mass(0) + g.mass(4)) / window, 1e-14));
+  CHECK(mid.speed.max == rel(std::hypot(10.0, 100.0), 1e-14));
+  CHECK(rc.quantile(0, sc::CrossingQuantity::speed, 0.0, 0.0, window, {1e-3, 2e-3}) ==
+        rel(std::hypot(20.0, 80.0), 1e-14));
+  CHECK(rc.histogram(0, sc::CrossingQuantity::speed, 0.0, window, {1e-3, 2e-3})[2] == W);
   // histogram: 50 m/s bins; 40 -> bin 0, 82.5 -> 1, 100.5 -> 2, 150.1 -> 3, 251.8 -> 5
   double outside = -1.0;
-  const auto h = rc.histogram(0, sc::CrossingQuantity::speed, 0.0, window, &outside);
+  const auto h = rc.histogram(0, sc::CrossingQuantity::speed, 0.0, window, {}, &outside);
   const std::vector<double> expected{W, W, W, W, 0, W, 0, 0, 0, 0};
   CHECK(h == expected);
   CHECK(outside == 0.0);
@@ -181,6 +189,7 @@ TEST_CASE("Fluxes, counts and W-weighted distributions at a cylinder equal the h
   const auto dir = scratch("grain_statistics_crossings");
   rc.write_histograms_csv(dir + "/histograms.csv", 0.0, window);
   rc.write_summary_csv(dir + "/summary.csv", 0.0, window);
+  rc.write_summary_csv(dir + "/summary_by_size.csv", 0.0, window, {0.0, 1e-3, 1e-2});
   rc.write_records_csv(dir + "/records.csv");
   const auto t = regolith::io::read_csv(dir + "/histograms.csv");
   CHECK(t.rows.size() == 10 + 18);
@@ -190,6 +199,10 @@ TEST_CASE("Fluxes, counts and W-weighted distributions at a cylinder equal the h
   const auto sum = regolith::io::read_csv(dir + "/summary.csv");
   CHECK(sum.rows.at(0)[sum.column("mass_flux_kg_s")] == s.mass_flux);
   CHECK(regolith::io::read_csv(dir + "/records.csv").rows.size() == 6);
+  const auto by_size = regolith::io::read_csv(dir + "/summary_by_size.csv");
+  REQUIRE(by_size.rows.size() == 2);
+  CHECK(by_size.rows[0][by_size.column("outward")] == 1.0);  // 0.4 mm
+  CHECK(by_size.rows[1][by_size.column("outward")] == 4.0);
   if (rc.plot_histograms(dir + "/histograms.csv", dir + "/histograms.png"))
     CHECK(std::filesystem::file_size(dir + "/histograms.png") > 1000);
 }
@@ -353,6 +366,12 @@ TEST_CASE("Trajectories of chosen grains are recorded every n-th observation and
   CHECK(by_id.lines()[1].points.size() == 2);
   CHECK(by_id.lines()[2].points.empty());
   CHECK(!by_id.lines()[2].ended);
+
+  // a line stops at max_points
+  sc::TrajectoryRecorder capped({.ids = {0}, .max_points = 3});
+  for (int k = 0; k < 5; ++k) capped.observe(g, 20.0 + k);
+  CHECK(capped.lines()[0].points.size() == 3);
+  CHECK(capped.lines()[0].truncated);
 }
 
 TEST_CASE("The maximum height is the largest over grains and observations; its quantile that of per-grain maxima") {
@@ -440,8 +459,12 @@ TEST_CASE("Grain statistics refuse bad input, naming the parameter") {
   CHECK_THROWS_NAMING(rc.summary(3, 0.0, 1.0), invalid_argument, "crossing radius index");
   CHECK_THROWS_NAMING(rc.quantile(0, sc::CrossingQuantity::speed, 1.5, 0.0, 1.0), invalid_argument, "quantile p");
   CHECK_THROWS_NAMING(rc.summary(0), invalid_argument, "at least 2 observations");
+  CHECK_THROWS_NAMING(rc.summary(0, 0.0, 1.0, {2e-3, 1e-3}), invalid_argument, "DiameterRange::max");
+  CHECK_THROWS_NAMING(rc.summary(0, 0.0, 1.0, {-1.0}), invalid_argument, "DiameterRange::min");
+  CHECK_THROWS_NAMING(rc.write_summary_csv("/nonexistent/x.csv", 0.0, 1.0, {1e-3}), invalid_argument, "diameter_edges");
   CHECK_THROWS_NAMING(sc::TrajectoryRecorder({.every = 0}), invalid_argument, "TrajectorySettings::every");
   CHECK_THROWS_NAMING(sc::TrajectoryRecorder({.max_lines = 0}), invalid_argument, "max_lines");
+  CHECK_THROWS_NAMING(sc::TrajectoryRecorder({.max_points = 1}), invalid_argument, "max_points");
   CHECK_THROWS_NAMING(sc::TrajectoryRecorder({.ids = {3, 3}}), invalid_argument, "twice");
   CHECK_THROWS_NAMING(sc::HeightProfile({.radial_edges = {0.0, 5.0, 5.0}}), invalid_argument, "radial_edges[2]");
   CHECK_THROWS_NAMING(sc::HeightProfile({.lofted_height = -1.0}), invalid_argument, "lofted_height");

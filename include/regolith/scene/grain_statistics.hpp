@@ -195,9 +195,24 @@ struct CrossingSettings {
   }
 };
 
+/// Grains of diameter in [min, max) [m]; the default takes every size. Polydisperse runs compare
+/// speeds and angles per size (the reference: ~450 m/s at 15 m for 100 um, ~130 m/s for 1 mm).
+struct DiameterRange {
+  double min = 0.0;                                      ///< [m], >= 0
+  double max = std::numeric_limits<double>::infinity();  ///< [m], > min (may be infinite)
+  [[nodiscard]] bool contains(double d) const noexcept { return d >= min && d < max; }
+  void validate() const {
+    require_non_negative("DiameterRange::min [m]", min);
+    if (!(max > min))
+      fail("DiameterRange::max [m] = " + regolith::detail::format_value(max) +
+           " must exceed DiameterRange::min = " + regolith::detail::format_value(min));
+  }
+};
+
 /// What crossed one cylinder in a time window [start, end).
 struct CrossingSummary {
   double radius = 0.0;                  ///< R [m]
+  DiameterRange sizes;                  ///< the grain sizes summed
   double window_start = 0.0;            ///< [s]
   double window_end = 0.0;              ///< [s]
   std::uint64_t outward = 0;            ///< outward crossings (simulated grains)
@@ -325,18 +340,21 @@ class RadialCrossings {
     observe(dem.grains(), dem.time());
   }
 
-  /// Counts, fluxes and distributions of cylinder k over the window [start, end) [s].
-  [[nodiscard]] CrossingSummary summary(std::size_t k, double start, double end) const {
+  /// Counts, fluxes and distributions of cylinder k over the window [start, end) [s], of the
+  /// grains with diameters in `sizes`.
+  [[nodiscard]] CrossingSummary summary(std::size_t k, double start, double end, DiameterRange sizes = {}) const {
     require_index("crossing radius index", k, s_.radii.size());
     detail::check_window(start, end);
+    sizes.validate();
     CrossingSummary c;
     c.radius = s_.radii[k];
+    c.sizes = sizes;
     c.window_start = start;
     c.window_end = end;
     double out_pr = 0.0, out_px = 0.0, in_pr = 0.0;
     std::vector<std::pair<double, double>> speed, angle, height, temperature;
     for (const auto& r : records_[k]) {
-      if (!detail::in_window(r.time, start, end)) continue;
+      if (!detail::in_window(r.time, start, end) || !sizes.contains(r.diameter)) continue;
       const double kg = r.weight * r.mass;
       if (r.outward) {
         ++c.outward;
@@ -374,14 +392,17 @@ class RadialCrossings {
   }
 
   /// The weighted p-quantile (p in [0, 1]) of a quantity over the outward crossings of cylinder k
-  /// in [start, end) (weighted_quantile_sorted's definition).
-  [[nodiscard]] double quantile(std::size_t k, CrossingQuantity q, double p, double start, double end) const {
+  /// in [start, end) by grains of diameters in `sizes` (weighted_quantile_sorted's definition).
+  [[nodiscard]] double quantile(std::size_t k, CrossingQuantity q, double p, double start, double end,
+                                DiameterRange sizes = {}) const {
     require_index("crossing radius index", k, s_.radii.size());
     require_probability("quantile p", p);
     detail::check_window(start, end);
+    sizes.validate();
     std::vector<std::pair<double, double>> sample;
     for (const auto& r : records_[k])
-      if (r.outward && detail::in_window(r.time, start, end)) sample.emplace_back(value_of(r, q), r.weight);
+      if (r.outward && detail::in_window(r.time, start, end) && sizes.contains(r.diameter))
+        sample.emplace_back(value_of(r, q), r.weight);
     std::sort(sample.begin(), sample.end());
     return weighted_quantile_sorted(sample, p);
   }
@@ -396,19 +417,22 @@ class RadialCrossings {
     for (int b = 0; b <= nb; ++b) e[static_cast<std::size_t>(b)] = b == nb ? hi : lo + (hi - lo) * b / nb;
     return e;
   }
-  /// Real grains (sum of W) of the outward crossings of cylinder k in [start, end) per bin of
-  /// histogram_edges(q); those outside the edges are in `outside`.
+  /// Real grains (sum of W) of the outward crossings of cylinder k in [start, end) by grains of
+  /// diameters in `sizes`, per bin of histogram_edges(q); those outside the edges are in
+  /// `outside`, the real kg per bin in `mass` (when given).
   [[nodiscard]] std::vector<double> histogram(std::size_t k, CrossingQuantity q, double start, double end,
-                                              double* outside = nullptr, std::vector<double>* mass = nullptr) const {
+                                              DiameterRange sizes = {}, double* outside = nullptr,
+                                              std::vector<double>* mass = nullptr) const {
     require_index("crossing radius index", k, s_.radii.size());
     detail::check_window(start, end);
+    sizes.validate();
     const auto e = histogram_edges(q);
     const std::size_t nb = e.size() - 1;
     std::vector<double> h(nb, 0.0);
     if (mass) mass->assign(nb, 0.0);
     double out = 0.0;
     for (const auto& r : records_[k]) {
-      if (!r.outward || !detail::in_window(r.time, start, end)) continue;
+      if (!r.outward || !detail::in_window(r.time, start, end) || !sizes.contains(r.diameter)) continue;
       const double x = value_of(r, q);
       if (!(x >= e.front()) || !(x < e.back())) {
         out += r.weight;
@@ -435,9 +459,22 @@ class RadialCrossings {
         csv.row({s_.radii[k], r.outward ? 1.0 : 0.0, static_cast<double>(r.id), r.time, r.height, r.azimuth, r.speed,
                  r.radial_speed, r.vertical_speed, r.angle, r.temperature, r.diameter, r.mass, r.weight});
   }
-  /// One row per cylinder: summary(k, start, end).
-  void write_summary_csv(const std::string& path, double start, double end) const {
+  /// One row per cylinder and diameter bin: summary(k, start, end, bin). `diameter_edges` [m]
+  /// (>= 2, increasing) make the bins [e_i, e_i+1); empty: one bin of every size, [0, inf).
+  void write_summary_csv(const std::string& path, double start, double end,
+                         const std::vector<double>& diameter_edges = {}) const {
+    detail::check_window(start, end);
+    require(diameter_edges.empty() || diameter_edges.size() >= 2,
+            "RadialCrossings::write_summary_csv diameter_edges needs >= 2 edges (one bin) or none");
+    std::vector<DiameterRange> bins;
+    if (diameter_edges.empty()) bins.push_back({});
+    for (std::size_t i = 0; i + 1 < diameter_edges.size(); ++i) {
+      bins.push_back({diameter_edges[i], diameter_edges[i + 1]});
+      bins.back().validate();
+    }
     io::CsvWriter csv(path, {"radius_m",
+                             "diameter_lo_m",
+                             "diameter_hi_m",
                              "window_start_s",
                              "window_end_s",
                              "outward",
@@ -467,39 +504,42 @@ class RadialCrossings {
                              "height_max_m",
                              "temperature_mean_K",
                              "temperature_max_K"});
-    for (std::size_t k = 0; k < s_.radii.size(); ++k) {
-      const auto c = summary(k, start, end);
-      csv.row({c.radius,
-               c.window_start,
-               c.window_end,
-               static_cast<double>(c.outward),
-               static_cast<double>(c.inward),
-               c.outward_real,
-               c.inward_real,
-               c.outward_mass,
-               c.inward_mass,
-               c.mass_flux,
-               c.net_mass_flux,
-               c.radial_momentum_flux,
-               c.vertical_momentum_flux,
-               c.net_radial_momentum_flux,
-               c.speed.mean,
-               c.speed.min,
-               c.speed.max,
-               c.speed.p05,
-               c.speed.p50,
-               c.speed.p95,
-               c.angle.mean,
-               c.angle.min,
-               c.angle.max,
-               c.angle.p05,
-               c.angle.p50,
-               c.angle.p95,
-               c.height.mean,
-               c.height.max,
-               c.temperature.mean,
-               c.temperature.max});
-    }
+    for (std::size_t k = 0; k < s_.radii.size(); ++k)
+      for (const auto& bin : bins) {
+        const auto c = summary(k, start, end, bin);
+        csv.row({c.radius,
+                 c.sizes.min,
+                 c.sizes.max,
+                 c.window_start,
+                 c.window_end,
+                 static_cast<double>(c.outward),
+                 static_cast<double>(c.inward),
+                 c.outward_real,
+                 c.inward_real,
+                 c.outward_mass,
+                 c.inward_mass,
+                 c.mass_flux,
+                 c.net_mass_flux,
+                 c.radial_momentum_flux,
+                 c.vertical_momentum_flux,
+                 c.net_radial_momentum_flux,
+                 c.speed.mean,
+                 c.speed.min,
+                 c.speed.max,
+                 c.speed.p05,
+                 c.speed.p50,
+                 c.speed.p95,
+                 c.angle.mean,
+                 c.angle.min,
+                 c.angle.max,
+                 c.angle.p05,
+                 c.angle.p50,
+                 c.angle.p95,
+                 c.height.mean,
+                 c.height.max,
+                 c.temperature.mean,
+                 c.temperature.max});
+      }
   }
   /// Histograms of speed (quantity 0) and angle (quantity 1) of the outward crossings in
   /// [start, end), one row per (cylinder, quantity, bin): edges, real grains, their fraction of
@@ -514,7 +554,7 @@ class RadialCrossings {
         const auto q = qi == 0 ? CrossingQuantity::speed : CrossingQuantity::angle;
         const auto e = histogram_edges(q);
         std::vector<double> kg;
-        const auto h = histogram(k, q, start, end, nullptr, &kg);
+        const auto h = histogram(k, q, start, end, {}, nullptr, &kg);
         for (std::size_t b = 0; b < h.size(); ++b)
           csv.row({s_.radii[k], double(qi), e[b], e[b + 1], 0.5 * (e[b] + e[b + 1]), h[b],
                    c.outward_real > 0.0 ? h[b] / c.outward_real : 0.0, kg[b], h[b] / (end - start)});
@@ -608,11 +648,15 @@ struct TrajectorySettings {
   long long max_lines = 100;  ///< lines chosen by stride, in [1, 2^24]
   long long id_stride = 1;    ///< follow ids 0, k, 2k, ... (k >= 1)
   long long every = 1;        ///< record a point every n-th observation (n >= 1)
-  double ground = 0.0;        ///< the ground plane x = ground [m]
+  /// Points kept per line (>= 2; a point is 64 bytes): a line that reaches it stops recording
+  /// and is marked truncated, so a long run cannot exhaust memory.
+  long long max_points = 100000;
+  double ground = 0.0;  ///< the ground plane x = ground [m]
   void validate() const {
     require_count("TrajectorySettings::max_lines", max_lines, 1, 1 << 24);
     require_count("TrajectorySettings::id_stride", id_stride, 1, 1LL << 40);
     require_count("TrajectorySettings::every", every, 1, 1LL << 40);
+    require_count("TrajectorySettings::max_points", max_points, 2, 1LL << 32);
     require_finite("TrajectorySettings::ground [m]", ground);
   }
 };
@@ -628,9 +672,10 @@ struct TrajectoryPoint {
 /// The recorded path of one grain.
 struct Trajectory {
   std::uint64_t id = 0;
-  double diameter = 0.0;  ///< [m]
-  double mass = 0.0;      ///< one real grain [kg]
-  bool ended = false;     ///< the grain has left the store (departed or removed)
+  double diameter = 0.0;   ///< [m]
+  double mass = 0.0;       ///< one real grain [kg]
+  bool ended = false;      ///< the grain has left the store (departed or removed)
+  bool truncated = false;  ///< max_points reached: later points were not recorded
   std::vector<TrajectoryPoint> points;
 };
 
@@ -645,7 +690,7 @@ class TrajectoryRecorder {
     for (const auto id : s_.ids) {
       require(line_of_.find(id) == line_of_.end(), "TrajectorySettings::ids holds id " + std::to_string(id) + " twice");
       line_of_.emplace(id, lines_.size());
-      lines_.push_back(Trajectory{id, 0.0, 0.0, false, {}});
+      lines_.push_back(Trajectory{id, 0.0, 0.0, false, false, {}});
     }
   }
 
@@ -662,7 +707,7 @@ class TrajectoryRecorder {
     if (!record) return;
     if (s_.ids.empty() && static_cast<long long>(lines_.size()) < s_.max_lines) choose(g);
     for (auto& l : lines_) {
-      if (l.ended) continue;
+      if (l.ended || l.truncated) continue;
       const Index i = g.find(l.id);
       if (i < 0) {
         l.ended = !l.points.empty();  // an explicit id not inserted yet keeps waiting
@@ -670,6 +715,7 @@ class TrajectoryRecorder {
       }
       if (l.points.empty()) l.diameter = 2.0 * g.radius(i), l.mass = g.mass(i);
       l.points.push_back(TrajectoryPoint{time, g.position(i), g.velocity(i), g.temperature(i)});
+      l.truncated = static_cast<long long>(l.points.size()) >= s_.max_points;
     }
   }
   template <GrainObservable D>
@@ -743,7 +789,7 @@ class TrajectoryRecorder {
     for (const auto id : fresh) {
       if (static_cast<long long>(lines_.size()) >= s_.max_lines) break;
       line_of_.emplace(id, lines_.size());
-      lines_.push_back(Trajectory{id, 0.0, 0.0, false, {}});
+      lines_.push_back(Trajectory{id, 0.0, 0.0, false, false, {}});
     }
   }
 
