@@ -241,7 +241,9 @@ struct CrossingSummary {
 /// off by at most g dt^2 / 8. A grain seen for the first time (inserted, or present only from
 /// this observation on) has no crossing yet; a grain gone (departed) ends its record. A grain
 /// that crosses and re-crosses within one interval is not seen: observe every step, or often
-/// enough that a grain moves much less than the distance between cylinders.
+/// enough that a grain moves much less than the distance between cylinders. A grain wrapped
+/// across a periodic side of the Dem's domain jumps, and the segment is not its path: use
+/// domains open in (y, z), as the plume scene's is.
 /// The scan over grains is one OpenMP loop (each grain writes its own slots); the records are
 /// then made in grain order by one thread: the same records for any thread count.
 class RadialCrossings {
