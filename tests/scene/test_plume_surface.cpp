@@ -114,6 +114,10 @@ void check_mass_ledger(const Scene& sc) {
   const double parcel = weight * 2700.0 * std::numbers::pi / 6.0 * diameter * diameter * diameter;
   CHECK(m.released == doctest::Approx(parcel * static_cast<double>(m.released_grains)).epsilon(1e-12));
   CHECK(m.held < parcel * static_cast<double>(sc.injector().rings().rings()));
+  // The outflow ledger saw every departure the mass ledger counts.
+  const scene::OutflowTotals out = sc.outflow().totals();
+  CHECK(out.simulated == static_cast<std::uint64_t>(m.departed_grains));
+  CHECK(out.mass == doctest::Approx(m.departed).epsilon(1e-12));
 }
 
 }  // namespace

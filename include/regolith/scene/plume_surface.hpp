@@ -56,6 +56,7 @@
 #include "regolith/gas/checkpoint.hpp"
 #include "regolith/gas/gas_field.hpp"
 #include "regolith/gas/steady_state.hpp"
+#include "regolith/scene/grain_statistics.hpp"
 #include "regolith/scene/hand_off.hpp"
 
 namespace regolith::scene {
@@ -225,6 +226,7 @@ class PlumeSurface {
       throw invalid_argument("PlumeSurface: the Dem holds " + std::to_string(dem_.grains().size()) +
                              " grains; the scene's grains all come from the erosion (start with an empty Dem)");
     grain_step_ = dem_.time_step();
+    outflow_.emplace(w);
   }
 
   // ---- the stages ----
@@ -389,6 +391,8 @@ class PlumeSurface {
   [[nodiscard]] const Vec3& departed_momentum() const noexcept { return departed_momentum_; }
   /// Real kinetic energy of the grains in the domain [J].
   [[nodiscard]] double grain_kinetic_energy() const { return parcel_weight() * dem_.kinetic_energy(); }
+  /// Mass, momentum and energy carried out per outlet (grain_statistics.hpp).
+  [[nodiscard]] const OutflowLedger& outflow() const noexcept { return *outflow_; }
   /// Every departure so far (plume frame), in order.
   [[nodiscard]] const std::vector<DepartingGrain>& departures() const noexcept { return departures_; }
   /// Which stage last ran (0 before stage 2).
@@ -517,6 +521,7 @@ class PlumeSurface {
   void collect_departures() {
     std::vector<grain::Departure> gone = dem_.take_departures();
     if (gone.empty()) return;
+    outflow_->add(std::span<const grain::Departure>(gone));
     const double w = parcel_weight();
     const std::size_t first = departures_.size();
     for (const grain::Departure& d : gone) {
@@ -612,6 +617,7 @@ class PlumeSurface {
   double departed_mass_ = 0.0;
   Vec3 departed_momentum_ = Vec3::Zero();
   long long departed_grains_ = 0;
+  std::optional<OutflowLedger> outflow_;
   std::array<StageReport, 4> reports_{};
   Observer observer_;
 };
