@@ -48,9 +48,12 @@ if(REGOLITH_BUILD_TESTS)
 endif()
 
 # The accuracy-vs-cost study (docs/accuracy-cost.md quotes its full run) in its quick form: every
-# grain dial runs, and the program fails if the LSD restitution leaves its closed form.
+# grain and gas dial runs (the gas on a 25 cm, r <= 6 m plume; ~40 s), and the program fails if
+# the LSD restitution leaves its closed form or a plume's peak surface pressure leaves
+# (0, 1.1 x the exit state's Pitot pressure) or a plume load is not finite.
 if(REGOLITH_BUILD_TESTS AND TARGET accuracy_cost)
   add_test(NAME example_accuracy_cost
            COMMAND accuracy_cost --quick --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy_cost_quick)
-  set_tests_properties(example_accuracy_cost PROPERTIES LABELS "examples;grain" ENVIRONMENT "REGOLITH_QUIET=1")
+  set_tests_properties(example_accuracy_cost PROPERTIES LABELS "examples;grain;gas"
+                                                       ENVIRONMENT "REGOLITH_QUIET=1")
 endif()

@@ -3,6 +3,7 @@
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:
 //   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
+//                 [--dial cells|graded|fn|dt|limit|weighting|vss|threads|all]   (gas only)
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
 // docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
 // when present) into DIR.
@@ -17,20 +18,36 @@
 // for Hertz-Mindlin against its own finest step (Tsuji's damping sets e only approximately);
 // and the mean down-slope velocity of a chute flow (LAMMPS bench/in.chute in reduced units, as
 // benchmarks/bench_grain_chute.cpp builds it, smaller), against the finest step.
+//
+// Gas family (DSMC, gas/): the stage-2 plume of examples/plume_impingement
+// (examples/common/plume_case.hpp) on r <= 12 m, one dial turned from the base (10 cm uniform
+// cells, 2500 molecules emitted per step, dt = 2e-5 s, equilibrium limit 10, radial
+// weighting, VHS) per run: uniform cell size, a graded grid, molecules per step (F_N), the
+// time step at fixed F_N, the equilibrium limit, radial weighting, VHS vs VSS. Quantities:
+// the shock on the axis, the peak surface pressure and shear stress, the dynamic pressure
+// 10 cm above the ground at r = 1, 5 and 10 m, the time to steady state; errors against the
+// finest setting of the dial (the uniform 5 cm run for the graded grid), with their 1-sigma
+// from the batch means. Runs are cached in DIR/accuracy_cost_gas_runs.txt (deterministic).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <regolith/core/parallel.hpp>
 #include <regolith/grain.hpp>
 #include <regolith/io/csv.hpp>
 #include <regolith/io/plot.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
+#include "../common/plume_case.hpp"
 
 using namespace regolith;
 using namespace regolith::grain;
@@ -41,6 +58,7 @@ struct Options {
   bool quick = false;
   std::string only = "all";
   std::string out = ".";
+  std::string gas_dial = "all";  // --dial: one gas dial only
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -75,11 +93,12 @@ std::string path(const Options& o, const std::string& name) { return o.out + "/"
 
 // Log-log error vs wall time plot of one dial (columns: wall_1thread_s and the error columns).
 void plot_dial(const Options& o, const std::string& stem, const std::string& title,
-               const std::vector<std::pair<int, std::string>>& error_columns, int wall_column) {
+               const std::vector<std::pair<int, std::string>>& error_columns, int wall_column,
+               const std::string& xlabel = "wall time, 1 thread [s]") {
   std::string script = "set terminal pngcairo size 800,520\nset output '" + path(o, stem + ".png") +
                        "'\nset datafile separator ','\nset logscale xy\nset key top right\nset grid\n"
-                       "set xlabel 'wall time, 1 thread [s]'\nset ylabel 'relative error'\nset title '" +
-                       title + "'\nplot ";
+                       "set xlabel '" +
+                       xlabel + "'\nset ylabel 'relative error'\nset title '" + title + "'\nplot ";
   for (std::size_t i = 0; i < error_columns.size(); ++i)
     script += std::string(i ? ", " : "") + "'" + path(o, stem + ".csv") + "' using " + std::to_string(wall_column) +
               ":($" + std::to_string(error_columns[i].first) + " > 0 ? $" + std::to_string(error_columns[i].first) +
@@ -394,10 +413,313 @@ void grain_dials(const Options& o) {
   }
 }
 
-// Families not written yet: the gas (stage-2 plume: cells, F_N, time step, equilibrium limit,
-// radial weighting, VHS/VSS) and the coupling (closed forms vs tables, sub-cycles, frozen vs
-// live gas, parcel weight) add their own function here and a line in main. The ejecta study
-// is `ejecta_environment --accuracy-cost`.
+// ---- gas family: the stage-2 plume ------------------------------------------------------
+
+// Every plume run is deterministic for its setting (fixed seed, bitwise identical at any
+// thread count), so its result is kept in DIR/accuracy_cost_gas_runs.txt under a key naming
+// the setting and reused by later invocations (`--only gas --dial X` one dial at a time
+// shares the base run and the references). Wall and CPU times are those of the run that made it.
+// --quick (the test suite) neither reads nor writes the cache: every run is run.
+struct GasRun {
+  plume_case::PlumeResult r;
+  double wall1 = 0, cpu1 = 0, wall2 = std::numeric_limits<double>::quiet_NaN();
+};
+
+std::string gas_key(const plume_case::Setting& s) {
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "cell=%g graded=%d fine=%g coarse=%g growth=%g R=%g top=%g emitted=%g dt=%g limit=%g "
+                "weighting=%d vss=%d transient=%g sample=%g seed=%llu",
+                s.cell, s.graded ? 1 : 0, s.fine, s.coarse, s.growth, s.radius, s.top, s.emitted, s.time_step, s.limit,
+                s.radial_weighting ? 1 : 0, s.vss ? 1 : 0, s.transient_time, s.sample_time,
+                static_cast<unsigned long long>(s.seed));
+  return b;
+}
+
+std::vector<double> gas_flatten(const GasRun& g) {
+  const auto& r = g.r;
+  std::vector<double> v{r.standoff_steepest.value, r.standoff_steepest.error, r.standoff_95.value,
+                        r.standoff_95.error,       r.standoff_50.value,       r.standoff_50.error,
+                        r.peak_pressure.value,     r.peak_pressure.error,     r.peak_pressure_r,
+                        r.peak_shear.value,        r.peak_shear.error,        r.peak_shear_r};
+  for (const auto& q : r.q10) v.insert(v.end(), {q.value, q.error});
+  v.insert(v.end(), {r.steady ? 1.0 : 0.0, static_cast<double>(r.steady_step), static_cast<double>(r.steps), r.dt,
+                     r.weight, r.molecules, r.particle_steps, r.wall, static_cast<double>(r.cells),
+                     static_cast<double>(r.equilibrium_cells), g.wall1, g.cpu1, g.wall2});
+  return v;
+}
+
+GasRun gas_unflatten(const std::vector<double>& v) {
+  GasRun g;
+  auto& r = g.r;
+  std::size_t k = 0;
+  auto est = [&] {
+    plume_case::Estimate e{v[k], v[k + 1]};
+    k += 2;
+    return e;
+  };
+  r.standoff_steepest = est();
+  r.standoff_95 = est();
+  r.standoff_50 = est();
+  r.peak_pressure = est();
+  r.peak_pressure_r = v[k++];
+  r.peak_shear = est();
+  r.peak_shear_r = v[k++];
+  for (auto& q : r.q10) q = est();
+  r.steady = v[k++] != 0.0;
+  r.steady_step = static_cast<long long>(v[k++]);
+  r.steps = static_cast<long long>(v[k++]);
+  r.dt = v[k++];
+  r.weight = v[k++];
+  r.molecules = v[k++];
+  r.particle_steps = v[k++];
+  r.wall = v[k++];
+  r.cells = static_cast<int>(v[k++]);
+  r.equilibrium_cells = static_cast<long long>(v[k++]);
+  g.wall1 = v[k++];
+  g.cpu1 = v[k++];
+  g.wall2 = v[k++];
+  return g;
+}
+
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// The run of a setting: from the cache, or run at 1 thread (and once more at 2 threads when
+// two_threads, for the wall time only) and cached.
+GasRun gas_run(const Options& o, const plume_case::Setting& s, bool two_threads = false) {
+  const std::string cache = path(o, "accuracy_cost_gas_runs.txt"), key = gas_key(s);
+  std::optional<GasRun> cached;  // found without the 2-thread time
+  if (!o.quick) {
+    std::ifstream in(cache);
+    std::string line;
+    GasRun found;
+    bool hit = false;
+    while (std::getline(in, line)) {
+      const auto bar = line.find('|');
+      if (bar == std::string::npos || line.substr(0, bar) != key) continue;
+      std::vector<double> v;
+      std::istringstream values(line.substr(bar + 1));
+      for (std::string cell; std::getline(values, cell, ',');) v.push_back(std::strtod(cell.c_str(), nullptr));
+      if (v.size() != gas_flatten(GasRun{}).size()) continue;
+      found = gas_unflatten(v), hit = true;  // the last entry of the key wins
+    }
+    if (hit && (!two_threads || std::isfinite(found.wall2))) {
+      std::printf("  [cached] %s\n", key.c_str());
+      return found;
+    }
+    if (hit) cached = found;
+  }
+  std::printf("  running %s%s\n", key.c_str(), cached ? " (at 2 threads)" : "");
+  GasRun g;
+  if (cached) {
+    g = *cached;
+  } else {
+    ScopedThreads one(1);
+    const double c0 = process_cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    g.r = plume_case::run(s);
+    g.wall1 = seconds_since(t0);
+    g.cpu1 = process_cpu_seconds() - c0;
+  }
+  if (two_threads) {
+    ScopedThreads two(2);
+    const auto t0 = std::chrono::steady_clock::now();
+    const plume_case::PlumeResult again = plume_case::run(s);
+    g.wall2 = seconds_since(t0);
+    if (again.peak_pressure.value != g.r.peak_pressure.value || again.molecules != g.r.molecules)
+      failures.push_back("plume run differs between 1 and 2 threads: " + key);
+  }
+  if (o.quick) return g;
+  std::ofstream out(cache, std::ios::app);
+  out << key << '|';
+  const auto v = gas_flatten(g);
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", v[k]);
+    out << (k ? "," : "") << b;
+  }
+  out << '\n';
+  return g;
+}
+
+// The stagnation (Pitot) pressure of the unexpanded exit state behind a normal shock
+// (Rayleigh's formula, gamma = 4/3 for H2O with three rotational degrees of freedom): an
+// upper bound of the surface pressure, the expansion only lowers it (7.5 kPa).
+double exit_pitot_pressure() {
+  const double gamma = 4.0 / 3.0, m = regolith::gas::species("H2O").mass, kb = constants::boltzmann;
+  const double n = plume_case::exit_density / m, t = plume_case::exit_temperature;
+  const double mach2 = plume_case::exit_speed * plume_case::exit_speed / (gamma * kb * t / m);
+  const double p1 = n * kb * t;
+  return p1 * std::pow((gamma + 1) * (gamma + 1) * mach2 / (4 * gamma * mach2 - 2 * (gamma - 1)), gamma / (gamma - 1)) *
+         (1 - gamma + 2 * gamma * mach2) / (gamma + 1);
+}
+
+// One dial: its settings (one varied from the base), the value printed for each, and the
+// reference (index into the settings, or a separate run). Writes accuracy_cost_gas_<dial>.csv
+// with each quantity, its 1-sigma error, its relative error against the reference and that
+// error's 1-sigma, and the wall and CPU times; and a PNG of the errors vs the 1-thread CPU time.
+struct GasSetting {
+  double dial_value;
+  plume_case::Setting s;
+};
+
+void gas_dial(const Options& o, const std::string& name, const std::string& title,
+              const std::vector<GasSetting>& settings, const plume_case::Setting& reference,
+              const std::string& reference_name, int two_thread_index = -1) {
+  std::printf("-- gas dial %s (reference: %s) --\n", name.c_str(), reference_name.c_str());
+  std::vector<GasRun> runs;
+  for (std::size_t i = 0; i < settings.size(); ++i)
+    runs.push_back(gas_run(o, settings[i].s, static_cast<int>(i) == two_thread_index && time_two_threads));
+  const GasRun ref = gas_run(o, reference);
+  const double pitot = exit_pitot_pressure();
+  struct Quantity {
+    std::string name;
+    std::function<plume_case::Estimate(const plume_case::PlumeResult&)> get;
+  };
+  const std::vector<Quantity> quantities = {
+      {"standoff_steepest_m", [](const auto& r) { return r.standoff_steepest; }},
+      {"standoff_95_m", [](const auto& r) { return r.standoff_95; }},
+      {"standoff_50_m", [](const auto& r) { return r.standoff_50; }},
+      {"peak_pressure_pa", [](const auto& r) { return r.peak_pressure; }},
+      {"peak_shear_pa", [](const auto& r) { return r.peak_shear; }},
+      {"q10cm_r1_pa", [](const auto& r) { return r.q10[0]; }},
+      {"q10cm_r5_pa", [](const auto& r) { return r.q10[1]; }},
+      {"q10cm_r10_pa", [](const auto& r) { return r.q10[2]; }},
+  };
+  std::vector<std::string> header{"dial_value"};
+  for (const auto& q : quantities)
+    header.insert(header.end(), {q.name, q.name + "_sigma", "err_" + q.name, "err_" + q.name + "_sigma"});
+  header.insert(header.end(),
+                {"peak_pressure_r_m", "peak_shear_r_m", "steady_after_ms", "steps", "dt_s", "cells", "molecules_end",
+                 "equilibrium_cells_end", "wall_1thread_s", "cpu_1thread_s", "wall_2threads_s"});
+  {  // closed (flushed) before gnuplot reads it
+    io::CsvWriter csv(path(o, "accuracy_cost_gas_" + name + ".csv"), header);
+    auto write = [&](double dial, const GasRun& g) {
+      std::vector<double> row{dial};
+      for (const auto& q : quantities) {
+        const auto x = q.get(g.r), x_ref = q.get(ref.r);
+        const double e = std::abs(x.value / x_ref.value - 1);
+        const double e_sigma =
+            std::abs(x.value / x_ref.value) * std::hypot(x.error / x.value, x_ref.error / x_ref.value);
+        row.insert(row.end(), {x.value, x.error, e, e_sigma});
+      }
+      const double steady_ms = g.r.steady ? 1e3 * g.r.dt * static_cast<double>(g.r.steady_step) : -1.0;
+      row.insert(row.end(), {g.r.peak_pressure_r, g.r.peak_shear_r, steady_ms, static_cast<double>(g.r.steps), g.r.dt,
+                             static_cast<double>(g.r.cells), g.r.molecules, static_cast<double>(g.r.equilibrium_cells),
+                             g.wall1, g.cpu1, g.wall2});
+      csv.row(row);
+      std::printf(
+          "  %-10g shock %.3f/%.3f(%.3f)/%.3f(%.3f) m  p %.0f+-%.0f Pa (r %.2f)  shear %.0f+-%.0f Pa (r %.2f)  "
+          "q10 %.1f+-%.1f / %.2f+-%.2f / %.3f+-%.3f Pa  steady %s  %lld steps  %.0f molecules  wall %.1f s cpu %.1f s"
+          " (2 thr %.1f s)\n",
+          dial, g.r.standoff_steepest.value, g.r.standoff_95.value, g.r.standoff_95.error, g.r.standoff_50.value,
+          g.r.standoff_50.error, g.r.peak_pressure.value, g.r.peak_pressure.error, g.r.peak_pressure_r,
+          g.r.peak_shear.value, g.r.peak_shear.error, g.r.peak_shear_r, g.r.q10[0].value, g.r.q10[0].error,
+          g.r.q10[1].value, g.r.q10[1].error, g.r.q10[2].value, g.r.q10[2].error,
+          g.r.steady ? (std::to_string(steady_ms) + " ms").c_str() : "no", g.r.steps, g.r.molecules, g.wall1, g.cpu1,
+          g.wall2);
+      // What every run must show: finite loads, and a surface pressure below the Pitot
+      // pressure of the unexpanded exit state (10 % margin for the noise and the rarefied wall).
+      if (!(g.r.peak_pressure.value > 0 && g.r.peak_pressure.value < 1.1 * pitot))
+        failures.push_back("gas " + name + ": peak surface pressure " + std::to_string(g.r.peak_pressure.value) +
+                           " Pa outside (0, 1.1 x Pitot " + std::to_string(pitot) + " Pa)");
+      if (!std::isfinite(g.r.peak_shear.value) || !std::isfinite(g.r.q10[0].value) ||
+          !std::isfinite(g.r.standoff_steepest.value))
+        failures.push_back("gas " + name + ": a load or the stand-off is not finite");
+    };
+    for (std::size_t i = 0; i < settings.size(); ++i) write(settings[i].dial_value, runs[i]);
+    std::printf("  reference (%s):\n", reference_name.c_str());
+    write(std::numeric_limits<double>::quiet_NaN(), ref);
+  }
+  // Columns: dial 1, then 4 per quantity (value, sigma, err, err sigma): err of quantity k at 4 + 4 k.
+  const int cpu_column = 1 + 4 * static_cast<int>(quantities.size()) + 10;
+  plot_dial(o, "accuracy_cost_gas_" + name, "gas: " + title + " (error vs " + reference_name + ")",
+            {{4 + 4 * 2, "shock (50 % axial speed)"},
+             {4 + 4 * 3, "peak surface pressure"},
+             {4 + 4 * 4, "peak shear stress"},
+             {4 + 4 * 5, "q 10 cm up, r = 1 m"},
+             {4 + 4 * 6, "q 10 cm up, r = 5 m"},
+             {4 + 4 * 7, "q 10 cm up, r = 10 m"}},
+            cpu_column, "CPU time, 1 thread [s]");
+}
+
+void gas_dials(const Options& o) {
+  std::printf("== gas dials%s: the stage-2 plume ==\n", o.quick ? " (quick)" : "");
+  // Base: plume_impingement's default case on r <= 12 m; quick: 25 cm cells, r <= 6 m, 400
+  // molecules per step, 6 ms of transient at most, 2 ms sampled (a few seconds a run).
+  plume_case::Setting base;
+  if (o.quick) {
+    base.cell = 0.25, base.radius = 6.0, base.emitted = 400, base.transient_time = 0.006, base.sample_time = 0.002;
+    base.fine = 0.125, base.coarse = 0.25;
+  }
+  auto with = [&](auto change) {
+    plume_case::Setting s = base;
+    change(s);
+    return s;
+  };
+  const double h = base.cell;
+  const auto wants = [&](const char* dial) { return o.gas_dial == "all" || o.gas_dial == dial; };
+  // Cell size (uniform): reference the finest.
+  const plume_case::Setting finest = with([&](auto& s) { s.cell = 0.5 * h, s.emitted = 4 * base.emitted; });
+  if (wants("cells"))
+    gas_dial(o, "cells", "uniform cell size",
+             {{2 * h, with([&](auto& s) { s.cell = 2 * h, s.emitted = base.emitted / 4; })}, {h, base}}, finest,
+             "uniform " + std::to_string(0.5 * h) + " m");
+  // Graded (5 cm at the ground, exit, axis and lip, to 10 cm; then 2.5 cm fine) against the
+  // finest uniform run.
+  if (wants("graded")) {
+    std::vector<GasSetting> g{{0.5 * h, with([&](auto& s) { s.graded = true, s.fine = 0.5 * h, s.coarse = h; })}};
+    if (!o.quick) g.push_back({0.25 * h, with([&](auto& s) { s.graded = true, s.fine = 0.25 * h, s.coarse = h; })});
+    gas_dial(o, "graded", "graded grid (fine size; coarse = base cell)", g, finest,
+             "uniform " + std::to_string(0.5 * h) + " m");
+  }
+  // Molecules per step (F_N): reference the most.
+  if (wants("fn")) {
+    std::vector<GasSetting> g;
+    for (double f : {0.25, 0.5, 1.0})
+      g.push_back({f * base.emitted, with([&](auto& s) { s.emitted = f * base.emitted; })});
+    gas_dial(o, "fn", "molecules emitted per step (F_N)", g, with([&](auto& s) { s.emitted = 2 * base.emitted; }),
+             std::to_string(2 * base.emitted) + " per step");
+  }
+  // Time step at a fixed F_N (the emission per step scales with dt): reference the smallest
+  // (quick: 1e-5 s).
+  if (wants("dt")) {
+    const double dt0 = 2e-5;
+    auto at = [&](double f) { return with([&](auto& s) { s.time_step = f * dt0, s.emitted = f * base.emitted; }); };
+    std::vector<GasSetting> g{{dt0, base}};
+    if (!o.quick) g.push_back({0.5 * dt0, at(0.5)});
+    gas_dial(o, "dt", "time step at fixed F_N", g, at(o.quick ? 0.5 : 0.25), o.quick ? "dt = 1e-5 s" : "dt = 5e-6 s");
+  }
+  // Equilibrium limit: reference the largest run (pure NTC is out of reach: see the docs).
+  if (wants("limit"))
+    gas_dial(o, "limit", "equilibrium limit (candidate pairs per molecule per step)",
+             o.quick ? std::vector<GasSetting>{{3, with([&](auto& s) { s.limit = 3; })}, {10, base}}
+                     : std::vector<GasSetting>{{3, with([&](auto& s) { s.limit = 3; })},
+                                               {10, base},
+                                               {30, with([&](auto& s) { s.limit = 30; })}},
+             with([&](auto& s) { s.limit = o.quick ? 30 : 100; }), o.quick ? "limit 30" : "limit 100");
+  // Radial weighting on/off at a quarter of the base emission (off fills the far field).
+  if (wants("weighting")) {
+    const double e = o.quick ? base.emitted : base.emitted / 4;
+    gas_dial(o, "weighting", "radial weighting off (0) / on (1)",
+             {{0, with([&](auto& s) { s.radial_weighting = false, s.emitted = e; })}},
+             with([&](auto& s) { s.emitted = e; }), "radial weighting on");
+  }
+  // VHS vs VSS: H2O's set has alpha = 1 (species.hpp), so VSS is VHS with other random draws.
+  if (wants("vss"))
+    gas_dial(o, "vss", "VSS (alpha = 1 for H2O) vs VHS", {{1, with([](auto& s) { s.vss = true; })}}, base, "VHS", -1);
+  // The base at 1 and 2 threads.
+  if (wants("threads") && time_two_threads) gas_dial(o, "threads", "1 vs 2 threads", {{1, base}}, base, "itself", 0);
+}
+
+// Not written yet: the coupling family (closed forms vs tables, sub-cycles, frozen vs live
+// gas, parcel weight) adds its own function here and a line in main. The ejecta study is
+// `ejecta_environment --accuracy-cost`.
 void not_yet(const char* family) { std::printf("== %s dials: not written yet ==\n", family); }
 
 }  // namespace
@@ -413,8 +735,12 @@ int main(int argc, char** argv) {
       o.only = argv[++i];
     else if (a == "--out" && i + 1 < argc)
       o.out = argv[++i];
+    else if (a == "--dial" && i + 1 < argc)
+      o.gas_dial = argv[++i];
     else {
-      std::fprintf(stderr, "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n");
+      std::fprintf(stderr,
+                   "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n"
+                   "                     [--dial cells|graded|fn|dt|limit|weighting|vss|threads|all] (gas)\n");
       return 2;
     }
   }
@@ -422,7 +748,7 @@ int main(int argc, char** argv) {
   time_two_threads = !o.quick;
   const std::vector<std::pair<std::string, std::function<void(const Options&)>>> families = {
       {"grain", grain_dials},
-      {"gas", [](const Options&) { not_yet("gas"); }},
+      {"gas", gas_dials},
       {"coupling", [](const Options&) { not_yet("coupling"); }},
   };
   bool ran = false;
