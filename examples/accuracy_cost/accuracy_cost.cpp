@@ -36,6 +36,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <regolith/core/parallel.hpp>
@@ -493,6 +494,9 @@ double process_cpu_seconds() {
 // two_threads, for the wall time only) and cached.
 GasRun gas_run(const Options& o, const plume_case::Setting& s, bool two_threads = false) {
   const std::string cache = path(o, "accuracy_cost_gas_runs.txt"), key = gas_key(s);
+  static std::map<std::string, GasRun> memory;  // this process's runs (--quick shares them too)
+  if (const auto it = memory.find(key); it != memory.end() && (!two_threads || std::isfinite(it->second.wall2)))
+    return it->second;
   std::optional<GasRun> cached;  // found without the 2-thread time
   if (!o.quick) {
     std::ifstream in(cache);
@@ -510,6 +514,7 @@ GasRun gas_run(const Options& o, const plume_case::Setting& s, bool two_threads 
     }
     if (hit && (!two_threads || std::isfinite(found.wall2))) {
       std::printf("  [cached] %s\n", key.c_str());
+      memory[key] = found;
       return found;
     }
     if (hit) cached = found;
@@ -534,6 +539,7 @@ GasRun gas_run(const Options& o, const plume_case::Setting& s, bool two_threads 
     if (again.peak_pressure.value != g.r.peak_pressure.value || again.molecules != g.r.molecules)
       failures.push_back("plume run differs between 1 and 2 threads: " + key);
   }
+  memory[key] = g;
   if (o.quick) return g;
   std::ofstream out(cache, std::ios::app);
   out << key << '|';
@@ -648,6 +654,12 @@ void gas_dial(const Options& o, const std::string& name, const std::string& titl
             cpu_column, "CPU time, 1 thread [s]");
 }
 
+std::string g_str(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 void gas_dials(const Options& o) {
   std::printf("== gas dials%s: the stage-2 plume ==\n", o.quick ? " (quick)" : "");
   // Base: plume_impingement's default case on r <= 12 m; quick: 25 cm cells, r <= 6 m, 400
@@ -669,14 +681,13 @@ void gas_dials(const Options& o) {
   if (wants("cells"))
     gas_dial(o, "cells", "uniform cell size",
              {{2 * h, with([&](auto& s) { s.cell = 2 * h, s.emitted = base.emitted / 4; })}, {h, base}}, finest,
-             "uniform " + std::to_string(0.5 * h) + " m");
+             "uniform " + g_str(0.5 * h) + " m");
   // Graded (5 cm at the ground, exit, axis and lip, to 10 cm; then 2.5 cm fine) against the
   // finest uniform run.
   if (wants("graded")) {
     std::vector<GasSetting> g{{0.5 * h, with([&](auto& s) { s.graded = true, s.fine = 0.5 * h, s.coarse = h; })}};
     if (!o.quick) g.push_back({0.25 * h, with([&](auto& s) { s.graded = true, s.fine = 0.25 * h, s.coarse = h; })});
-    gas_dial(o, "graded", "graded grid (fine size; coarse = base cell)", g, finest,
-             "uniform " + std::to_string(0.5 * h) + " m");
+    gas_dial(o, "graded", "graded grid (fine size; coarse = base cell)", g, finest, "uniform " + g_str(0.5 * h) + " m");
   }
   // Molecules per step (F_N): reference the most.
   if (wants("fn")) {
@@ -684,7 +695,7 @@ void gas_dials(const Options& o) {
     for (double f : {0.25, 0.5, 1.0})
       g.push_back({f * base.emitted, with([&](auto& s) { s.emitted = f * base.emitted; })});
     gas_dial(o, "fn", "molecules emitted per step (F_N)", g, with([&](auto& s) { s.emitted = 2 * base.emitted; }),
-             std::to_string(2 * base.emitted) + " per step");
+             g_str(2 * base.emitted) + " per step");
   }
   // Time step at a fixed F_N (the emission per step scales with dt): reference the smallest
   // (quick: 1e-5 s).
