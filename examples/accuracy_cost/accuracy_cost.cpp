@@ -682,7 +682,7 @@ void gas_dials(const Options& o) {
     gas_dial(o, "cells", "uniform cell size",
              {{2 * h, with([&](auto& s) { s.cell = 2 * h, s.emitted = base.emitted / 4; })}, {h, base}}, finest,
              "uniform " + g_str(0.5 * h) + " m");
-  // Graded (5 cm at the ground, exit, axis and lip, to 10 cm; then 2.5 cm fine) against the
+  // Graded (5 and 2.5 cm at the ground, exit, axis and lip, growing to 10 cm) against the
   // finest uniform run.
   if (wants("graded")) {
     std::vector<GasSetting> g{{0.5 * h, with([&](auto& s) { s.graded = true, s.fine = 0.5 * h, s.coarse = h; })}};
@@ -697,35 +697,57 @@ void gas_dials(const Options& o) {
     gas_dial(o, "fn", "molecules emitted per step (F_N)", g, with([&](auto& s) { s.emitted = 2 * base.emitted; }),
              g_str(2 * base.emitted) + " per step");
   }
+  // The dials below turn from a lean base: a quarter of the molecules (625 per step), which
+  // the F_N dial shows changes no quantity beyond ~1-2 % at 10 cm cells, for a seventh of the
+  // CPU time (quick: the base itself).
+  const plume_case::Setting lean = o.quick ? base : with([&](auto& s) { s.emitted = base.emitted / 4; });
+  auto from_lean = [&](auto change) {
+    plume_case::Setting s = lean;
+    change(s);
+    return s;
+  };
+  // Graded at the lean emission, down to 1.25 cm fine cells: reference the finest
+  // (graded_finest: 1.25 against 0.625 cm, when affordable).
+  if (wants("graded_lean") && !o.quick) {
+    auto at = [&](double fine) { return from_lean([&](auto& s) { s.graded = true, s.fine = fine, s.coarse = h; }); };
+    gas_dial(o, "graded_lean", "graded grid at 625 molecules per step (fine size)",
+             {{0.5 * h, at(0.5 * h)}, {0.25 * h, at(0.25 * h)}}, at(0.125 * h), "graded 1.25 cm");
+  }
+  if (o.gas_dial == "graded_finest") {
+    auto at = [&](double fine) { return from_lean([&](auto& s) { s.graded = true, s.fine = fine, s.coarse = h; }); };
+    gas_dial(o, "graded_finest", "graded grid at 625 molecules per step (fine size)", {{0.125 * h, at(0.125 * h)}},
+             at(0.0625 * h), "graded 0.625 cm");
+  }
   // Time step at a fixed F_N (the emission per step scales with dt): reference the smallest
   // (quick: 1e-5 s).
   if (wants("dt")) {
     const double dt0 = 2e-5;
-    auto at = [&](double f) { return with([&](auto& s) { s.time_step = f * dt0, s.emitted = f * base.emitted; }); };
-    std::vector<GasSetting> g{{dt0, base}};
-    if (!o.quick) g.push_back({0.5 * dt0, at(0.5)});
-    gas_dial(o, "dt", "time step at fixed F_N", g, at(o.quick ? 0.5 : 0.25), o.quick ? "dt = 1e-5 s" : "dt = 5e-6 s");
+    auto at = [&](double f) {
+      return from_lean([&](auto& s) { s.time_step = f * dt0, s.emitted = f * lean.emitted; });
+    };
+    std::vector<GasSetting> g{{dt0, lean}};
+    if (!o.quick)
+      for (double f : {0.5, 0.25}) g.push_back({f * dt0, at(f)});
+    gas_dial(o, "dt", "time step at fixed F_N", g, at(o.quick ? 0.5 : 0.125),
+             o.quick ? "dt = 1e-5 s" : "dt = 2.5e-6 s");
   }
   // Equilibrium limit: reference the largest run (pure NTC is out of reach: see the docs).
-  if (wants("limit"))
-    gas_dial(o, "limit", "equilibrium limit (candidate pairs per molecule per step)",
-             o.quick ? std::vector<GasSetting>{{3, with([&](auto& s) { s.limit = 3; })}, {10, base}}
-                     : std::vector<GasSetting>{{3, with([&](auto& s) { s.limit = 3; })},
-                                               {10, base},
-                                               {30, with([&](auto& s) { s.limit = 30; })}},
-             with([&](auto& s) { s.limit = o.quick ? 30 : 100; }), o.quick ? "limit 30" : "limit 100");
-  // Radial weighting on/off at a quarter of the base emission (off fills the far field).
-  if (wants("weighting")) {
-    const double e = o.quick ? base.emitted : base.emitted / 4;
-    gas_dial(o, "weighting", "radial weighting off (0) / on (1)",
-             {{0, with([&](auto& s) { s.radial_weighting = false, s.emitted = e; })}},
-             with([&](auto& s) { s.emitted = e; }), "radial weighting on");
+  if (wants("limit")) {
+    std::vector<GasSetting> g{{3, from_lean([&](auto& s) { s.limit = 3; })}, {10, lean}};
+    if (!o.quick)
+      for (double l : {30.0, 100.0}) g.push_back({l, from_lean([&](auto& s) { s.limit = l; })});
+    gas_dial(o, "limit", "equilibrium limit (candidate pairs per molecule per step)", g,
+             from_lean([&](auto& s) { s.limit = o.quick ? 30 : 300; }), o.quick ? "limit 30" : "limit 300");
   }
+  // Radial weighting on/off (off fills the far field with molecules).
+  if (wants("weighting"))
+    gas_dial(o, "weighting", "radial weighting off (0) / on (1)",
+             {{0, from_lean([&](auto& s) { s.radial_weighting = false; })}}, lean, "radial weighting on");
   // VHS vs VSS: H2O's set has alpha = 1 (species.hpp), so VSS is VHS with other random draws.
   if (wants("vss"))
-    gas_dial(o, "vss", "VSS (alpha = 1 for H2O) vs VHS", {{1, with([](auto& s) { s.vss = true; })}}, base, "VHS", -1);
-  // The base at 1 and 2 threads.
-  if (wants("threads") && time_two_threads) gas_dial(o, "threads", "1 vs 2 threads", {{1, base}}, base, "itself", 0);
+    gas_dial(o, "vss", "VSS (alpha = 1 for H2O) vs VHS", {{1, from_lean([](auto& s) { s.vss = true; })}}, lean, "VHS");
+  // The lean base at 1 and 2 threads.
+  if (wants("threads") && time_two_threads) gas_dial(o, "threads", "1 vs 2 threads", {{1, lean}}, lean, "itself", 0);
 }
 
 // Not written yet: the coupling family (closed forms vs tables, sub-cycles, frozen vs live
