@@ -731,13 +731,13 @@ void gas_dials(const Options& o) {
     gas_dial(o, "dt", "time step at fixed F_N", g, at(o.quick ? 0.5 : 0.125),
              o.quick ? "dt = 1e-5 s" : "dt = 2.5e-6 s");
   }
-  // Equilibrium limit: reference the largest run (pure NTC is out of reach: see the docs).
+  // Equilibrium limit: reference the largest run (100: 9x the CPU of 10; pure NTC is out of
+  // reach, docs/accuracy-cost.md).
   if (wants("limit")) {
     std::vector<GasSetting> g{{3, from_lean([&](auto& s) { s.limit = 3; })}, {10, lean}};
-    if (!o.quick)
-      for (double l : {30.0, 100.0}) g.push_back({l, from_lean([&](auto& s) { s.limit = l; })});
+    if (!o.quick) g.push_back({30, from_lean([&](auto& s) { s.limit = 30; })});
     gas_dial(o, "limit", "equilibrium limit (candidate pairs per molecule per step)", g,
-             from_lean([&](auto& s) { s.limit = o.quick ? 30 : 300; }), o.quick ? "limit 30" : "limit 300");
+             from_lean([&](auto& s) { s.limit = o.quick ? 30 : 100; }), o.quick ? "limit 30" : "limit 100");
   }
   // Radial weighting on/off (off fills the far field with molecules).
   if (wants("weighting"))
