@@ -3,7 +3,8 @@
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:
 //   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
-//                 [--dial cells|graded|fn|dt|limit|weighting|vss|threads|all]   (gas only)
+//                 [--dial cells|graded|fn|graded_lean|graded_finest|graded_dt|dt|limit|weighting|vss|threads|all] (gas
+//                 only)
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
 // docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
 // when present) into DIR.
@@ -682,11 +683,13 @@ void gas_dials(const Options& o) {
     gas_dial(o, "cells", "uniform cell size",
              {{2 * h, with([&](auto& s) { s.cell = 2 * h, s.emitted = base.emitted / 4; })}, {h, base}}, finest,
              "uniform " + g_str(0.5 * h) + " m");
-  // Graded (5 and 2.5 cm at the ground, exit, axis and lip, growing to 10 cm) against the
-  // finest uniform run.
+  // Graded (5, 2.5 and 1.25 cm at the ground, exit, axis and lip, growing to 10 cm) against
+  // the finest uniform run.
   if (wants("graded")) {
     std::vector<GasSetting> g{{0.5 * h, with([&](auto& s) { s.graded = true, s.fine = 0.5 * h, s.coarse = h; })}};
-    if (!o.quick) g.push_back({0.25 * h, with([&](auto& s) { s.graded = true, s.fine = 0.25 * h, s.coarse = h; })});
+    if (!o.quick)
+      for (double f : {0.25, 0.125})
+        g.push_back({f * h, with([&](auto& s) { s.graded = true, s.fine = f * h, s.coarse = h; })});
     gas_dial(o, "graded", "graded grid (fine size; coarse = base cell)", g, finest, "uniform " + g_str(0.5 * h) + " m");
   }
   // Molecules per step (F_N): reference the most.
@@ -717,6 +720,18 @@ void gas_dials(const Options& o) {
     auto at = [&](double fine) { return from_lean([&](auto& s) { s.graded = true, s.fine = fine, s.coarse = h; }); };
     gas_dial(o, "graded_finest", "graded grid at 625 molecules per step (fine size)", {{0.125 * h, at(0.125 * h)}},
              at(0.0625 * h), "graded 0.625 cm");
+  }
+  // The time step on the graded grid of 5 cm fine cells, at fixed F_N: separates what the
+  // graded sequence's finer cells buy from what their smaller automatic dt buys.
+  if (wants("graded_dt") && !o.quick) {
+    auto at = [&](double f) {
+      return from_lean([&](auto& s) {
+        s.graded = true, s.fine = 0.5 * h, s.coarse = h, s.time_step = f * 2e-5, s.emitted = f * lean.emitted;
+      });
+    };
+    gas_dial(o, "graded_dt", "time step on the graded 5 cm grid at fixed F_N",
+             {{2e-5, from_lean([&](auto& s) { s.graded = true, s.fine = 0.5 * h, s.coarse = h; })}, {1e-5, at(0.5)}},
+             at(0.25), "dt = 5e-6 s");
   }
   // Time step at a fixed F_N (the emission per step scales with dt): reference the smallest
   // (quick: 1e-5 s).
@@ -773,7 +788,8 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n"
-                   "                     [--dial cells|graded|fn|dt|limit|weighting|vss|threads|all] (gas)\n");
+                   "                     [--dial "
+                   "cells|graded|fn|graded_lean|graded_finest|graded_dt|dt|limit|weighting|vss|threads|all] (gas)\n");
       return 2;
     }
   }
