@@ -3,8 +3,9 @@
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:
 //   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
-//                 [--dial cells|graded|fn|graded_lean|graded_finest|graded_dt|dt|limit|weighting|vss|threads|all] (gas
-//                 only)
+//                 [--dial
+//                 cells|graded|fn|graded_lean|graded_finest|graded_core|graded_dt|dt|limit|weighting|vss|threads|all]
+//                 (gas only)
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
 // docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
 // when present) into DIR.
@@ -721,6 +722,14 @@ void gas_dials(const Options& o) {
     gas_dial(o, "graded_finest", "graded grid at 625 molecules per step (fine size)", {{0.125 * h, at(0.125 * h)}},
              at(0.0625 * h), "graded 0.625 cm");
   }
+  // The coarse size of the graded 1.25 cm grid (10 cm, and 5 cm: the jet core between the lip
+  // and the axis, where the expansion fan crosses, at half the size).
+  if (wants("graded_core") && !o.quick) {
+    auto at = [&](double coarse) {
+      return from_lean([&](auto& s) { s.graded = true, s.fine = 0.125 * h, s.cell = coarse, s.coarse = coarse; });
+    };
+    gas_dial(o, "graded_core", "graded 1.25 cm grid: largest cell", {{h, at(h)}}, at(0.5 * h), "coarse 5 cm");
+  }
   // The time step on the graded grid of 5 cm fine cells, at fixed F_N: separates what the
   // graded sequence's finer cells buy from what their smaller automatic dt buys.
   if (wants("graded_dt") && !o.quick) {
@@ -789,7 +798,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n"
                    "                     [--dial "
-                   "cells|graded|fn|graded_lean|graded_finest|graded_dt|dt|limit|weighting|vss|threads|all] (gas)\n");
+                   "cells|graded|fn|graded_lean|graded_finest|graded_core|graded_dt|dt|limit|weighting|vss|threads|all]"
+                   " (gas)\n");
       return 2;
     }
   }
