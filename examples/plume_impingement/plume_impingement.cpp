@@ -183,7 +183,13 @@ int run(const Options& opt, const Grid& grid) {
     }
     return q;
   };
-  SteadyStateDetector detector(1 + probes.size(), SteadyStateSettings{.batch_steps = 20, .window_batches = 10});
+  // Batches of 0.4 ms (detector) and 1 ms (sampler) of flow at any dt: 20 and 50 steps of
+  // 2e-5 s. Shorter batches at a smaller dt would let the detector pass on a 2 ms window.
+  const double per_2e5 = 2e-5 / dt;
+  const int detector_batch = std::max(1, static_cast<int>(std::lround(20 * per_2e5)));
+  const int sample_batch = std::max(1, static_cast<int>(std::lround(50 * per_2e5)));
+  SteadyStateDetector detector(1 + probes.size(),
+                               SteadyStateSettings{.batch_steps = detector_batch, .window_batches = 10});
   const auto t0 = std::chrono::steady_clock::now();
   double particle_steps = 0;
   Progress progress(opt.steps + opt.sample, "plume", "steps");
@@ -192,8 +198,8 @@ int run(const Options& opt, const Grid& grid) {
   for (long long s = 0; sampling_from < 0 || s < sampling_from + opt.sample; ++s) {
     if (sampling_from < 0 && (detector.steady() || s == opt.steps)) {
       sampling_from = s;
-      sim.start_sampling(50);
-      sim.start_surface_sampling(50);
+      sim.start_sampling(sample_batch);
+      sim.start_surface_sampling(sample_batch);
     }
     particle_steps += static_cast<double>(sim.store().size());
     sim.step();
