@@ -4,7 +4,7 @@
 // and coupling families can be added as further sections:
 //   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
 //                 [--dial
-//                 cells|graded|fn|graded_lean|graded_finest|graded_core|graded_dt|dt|limit|weighting|vss|threads|all]
+//                 cells|graded|fn|graded_lean|graded_finest|graded_core|graded_where|graded_dt|seed|dt|limit|weighting|vss|threads|all]
 //                 (gas only)
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
 // docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
@@ -436,7 +436,11 @@ std::string gas_key(const plume_case::Setting& s) {
                 s.cell, s.graded ? 1 : 0, s.fine, s.coarse, s.growth, s.radius, s.top, s.emitted, s.time_step, s.limit,
                 s.radial_weighting ? 1 : 0, s.vss ? 1 : 0, s.transient_time, s.sample_time,
                 static_cast<unsigned long long>(s.seed));
-  return b;
+  // Later settings only when not at their default (the keys of earlier runs stay valid).
+  std::string key = b;
+  if (!s.refine_ground) key += " ground=0";
+  if (!s.refine_jet) key += " jet=0";
+  return key;
 }
 
 std::vector<double> gas_flatten(const GasRun& g) {
@@ -730,6 +734,22 @@ void gas_dials(const Options& o) {
     };
     gas_dial(o, "graded_core", "graded 1.25 cm grid: largest cell", {{h, at(h)}}, at(0.5 * h), "coarse 5 cm");
   }
+  // Where the graded 1.25 cm grid's fine cells matter: at the ground only, or at the exit
+  // plane, the axis and the lip only (the other region at the coarse size), against both.
+  if (wants("graded_where") && !o.quick) {
+    auto at = [&](bool ground, bool jet) {
+      return from_lean([&](auto& s) {
+        s.graded = true, s.fine = 0.125 * h, s.coarse = h, s.refine_ground = ground, s.refine_jet = jet;
+      });
+    };
+    gas_dial(o, "graded_where", "graded 1.25 cm: fine at the ground only (1) / the jet only (2)",
+             {{1, at(true, false)}, {2, at(false, true)}}, at(true, true), "fine at both");
+  }
+  // A second seed of the graded 1.25 cm lean run: the run-to-run scatter against the errors.
+  if (wants("seed") && !o.quick)
+    gas_dial(o, "seed", "graded 1.25 cm, seed 2027 vs 2026",
+             {{2027, from_lean([&](auto& s) { s.graded = true, s.fine = 0.125 * h, s.coarse = h, s.seed = 2027; })}},
+             from_lean([&](auto& s) { s.graded = true, s.fine = 0.125 * h, s.coarse = h; }), "seed 2026");
   // The time step on the graded grid of 5 cm fine cells, at fixed F_N: separates what the
   // graded sequence's finer cells buy from what their smaller automatic dt buys.
   if (wants("graded_dt") && !o.quick) {
@@ -798,7 +818,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n"
                    "                     [--dial "
-                   "cells|graded|fn|graded_lean|graded_finest|graded_core|graded_dt|dt|limit|weighting|vss|threads|all]"
+                   "cells|graded|fn|graded_lean|graded_finest|graded_core|graded_where|graded_dt|seed|dt|limit|"
+                   "weighting|vss|threads|all]"
                    " (gas)\n");
       return 2;
     }

@@ -53,6 +53,8 @@ struct Setting {
   double limit = 10.0;                             ///< equilibrium limit (0: pure NTC)
   bool radial_weighting = true;                    ///< uniform grid: w = max(r / R, w_min); graded: volume
   bool vss = false;                                ///< VSS instead of VHS collisions
+  bool refine_ground = true;                       ///< graded: fine cells at the ground (x = 0)
+  bool refine_jet = true;                          ///< graded: fine cells at the exit plane, the axis and the lip
   double transient_time = 0.03;                    ///< the most the transient may take [s] (1500 steps of 2e-5 s)
   double sample_time = 0.006;                      ///< time averaged once steady [s] (300 steps of 2e-5 s)
   std::uint64_t seed = 2026;
@@ -234,11 +236,13 @@ inline PlumeResult run(const Setting& s) {
     const int nx = static_cast<int>(std::lround(s.top / s.cell)), nr = static_cast<int>(std::lround(s.radius / s.cell));
     return with(AxisymmetricGrid(0.0, s.top, s.radius, {nx, nr}, s.radial_weighting, 0.5 * exit_radius / s.radius));
   }
-  auto axial = graded_edges(
-      0.0, s.top, {.fine_size = s.fine, .coarse_size = s.cell, .refine_at = {0.0, exit_height}, .growth = s.growth});
-  auto radial =
-      graded_edges(0.0, s.radius,
-                   {.fine_size = s.fine, .coarse_size = s.coarse, .refine_at = {0.0, exit_radius}, .growth = s.growth});
+  std::vector<double> axial_at, radial_at;
+  if (s.refine_ground) axial_at.push_back(0.0);
+  if (s.refine_jet) axial_at.push_back(exit_height), radial_at = {0.0, exit_radius};
+  auto axial =
+      graded_edges(0.0, s.top, {.fine_size = s.fine, .coarse_size = s.cell, .refine_at = axial_at, .growth = s.growth});
+  auto radial = graded_edges(
+      0.0, s.radius, {.fine_size = s.fine, .coarse_size = s.coarse, .refine_at = radial_at, .growth = s.growth});
   return with(GradedAxisymmetricGrid(
       std::move(axial), std::move(radial),
       s.radial_weighting ? GradedAxisymmetricGrid::Weighting::volume : GradedAxisymmetricGrid::Weighting::none));
