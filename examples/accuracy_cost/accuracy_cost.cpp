@@ -2,10 +2,9 @@
 // fine, its error measured against the finest setting run (stated per dial) or a closed form,
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:
-//   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]
-//                 [--dial
-//                 cells|graded|fn|graded_lean|graded_finest|graded_core|graded_where|graded_dt|seed|dt|limit|weighting|vss|threads|all]
-//                 (gas only)
+//   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--dial NAME]
+// --dial (gas only): cells, graded, fn, graded_lean, graded_finest (only when named),
+// graded_core, graded_where, graded_dt, seed, dt, limit, weighting, vss, threads or all.
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
 // docs/accuracy-cost.md quotes. Writes accuracy_cost_<family>_<dial>.csv and .png (gnuplot,
 // when present) into DIR.
@@ -24,8 +23,10 @@
 // Gas family (DSMC, gas/): the stage-2 plume of examples/plume_impingement
 // (examples/common/plume_case.hpp) on r <= 12 m, one dial turned from the base (10 cm uniform
 // cells, 2500 molecules emitted per step, dt = 2e-5 s, equilibrium limit 10, radial
-// weighting, VHS) per run: uniform cell size, a graded grid, molecules per step (F_N), the
-// time step at fixed F_N, the equilibrium limit, radial weighting, VHS vs VSS. Quantities:
+// weighting, VHS) per run: uniform cell size and molecules per step (F_N); then, from a lean
+// base of 625 molecules per step, a graded grid (fine size, largest cell, where it is fine,
+// its time step), the time step at fixed F_N, the equilibrium limit, radial weighting, VHS vs
+// VSS and a second seed. Quantities:
 // the shock on the axis, the peak surface pressure and shear stress, the dynamic pressure
 // 10 cm above the ground at r = 1, 5 and 10 m, the time to steady state; errors against the
 // finest setting of the dial (the uniform 5 cm run for the graded grid), with their 1-sigma
