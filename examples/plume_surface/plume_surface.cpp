@@ -139,9 +139,9 @@ Case make_case(const Options& o) {
   c.cell = 0.1 / o.scale, c.radius = 36.0, c.top = 5.0, c.emitted = 2500 * o.scale * o.scale;
   c.plume = {.max_steps = static_cast<long long>(1500 * o.scale), .sample_steps = 300, .batch_steps = 50};
   c.two_way = {.max_steps = 400, .sample_steps = 300, .batch_steps = 50};
-  // Grains need about one domain crossing (36 m at ~100 m/s) before a steady count means anything.
-  c.grains = {.max_time = 0.6, .sample_time = 0.1, .min_time = 0.3, .sample_every = 25};
-  c.again = {.max_time = 0.3, .sample_time = 0.1, .min_time = 0.1, .sample_every = 25};
+  // Grains need about one domain crossing (36 m at ~40 m/s) before a steady count means anything.
+  c.grains = {.max_time = 1.5, .sample_time = 0.2, .min_time = 0.6, .sample_every = 25};
+  c.again = {.max_time = 0.6, .sample_time = 0.2, .min_time = 0.2, .sample_every = 25};
   return c;
 }
 
@@ -237,7 +237,7 @@ int run(const Options& o) {
   // quarter radius, at ~50 m/s by a whole one. Such overlaps are allowed (the reference's
   // parameters); deeper ones stop the run with numerical_error (docs/plume-surface.md).
   ds.max_overlap_fraction = 1.0;
-  ds.rebuild_interval = 10;  // a dilute fast spray: skin from the speeds, a list rebuild every ~10 steps
+  ds.rebuild_interval = 50;  // a dilute fast spray: skin from the speeds, a list rebuild every ~50 steps
   using Law = std::conditional_t<Contacts, grain::LinearSpringDashpot, grain::NoContact>;
   grain::Dem<Law, grain::VelocityVerlet, grain::Gravity> dem({mat}, ds, Law{}, grain::VelocityVerlet{},
                                                              grain::Gravity{Vec3(-lunar::surface_gravity_dem, 0, 0)});
@@ -249,12 +249,13 @@ int run(const Options& o) {
   dem.add_wall(grain::Wall::outlet(Vec3(cs.top, 0, 0), -Vec3::UnitX(), "top"));
   dem.add_wall(grain::Wall::cylinder_outlet(Vec3::Zero(), Vec3::UnitX(), cs.radius, "side"));
 
-  // Parcel weight: ~1500 simulated grains aloft at 0.64 kg/s over a ~0.35 s domain crossing.
+  // Parcel weight: ~1500 simulated grains aloft at 0.64 kg/s over a ~1 s stay (1 mm grains skim the
+  // ground at ~40 m/s across the 36 m domain).
   const double d_ref = o.carrier ? 1e-3 : o.diameter;
   const double m_ref = grain_density * std::numbers::pi / 6.0 * d_ref * d_ref * d_ref;
   const double weight = o.weight > 0
                             ? o.weight
-                            : std::max(1.0, std::round(0.64 * 0.35 / (m_ref * 1500.0 * o.scale * o.scale * o.scale) *
+                            : std::max(1.0, std::round(0.64 * 1.0 / (m_ref * 1500.0 * o.scale * o.scale * o.scale) *
                                                        (o.quick ? 0.2 : 1.0)));
   using HeatT = std::conditional_t<Heat, coupling::WithHeat, coupling::NoHeat>;
   using Scheme = std::conditional_t<TwoWay, coupling::TwoWay<HeatT>, coupling::OneWay<HeatT>>;
@@ -304,13 +305,26 @@ int run(const Options& o) {
   }
   const auto print = [&](int k) {
     const auto& r = sc.report(k);
-    if (!r.ran && !r.resumed) {
+    if (r.resumed) {
+      std::printf("stage %d: resumed from a checkpoint at step %lld (%.1f ms simulated), %.0f molecules\n", k, r.steps,
+                  1e3 * r.simulated_time, r.molecules);
+      return;
+    }
+    if (!r.ran) {
       std::printf("stage %d: absent (one-way coupling)\n", k);
       return;
     }
-    std::printf("stage %d: %s after %lld of %lld steps, %.1f ms simulated, %.1f s wall; %.0f molecules, %lld grains\n",
-                k, r.steady ? "steady" : "NOT steady", r.transient_steps, r.steps, 1e3 * r.simulated_time,
-                r.wall_seconds, r.molecules, r.grains);
+    if (k == 2 || k == 4)
+      std::printf(
+          "stage %d: %s after %lld of %lld steps, %.1f ms simulated, %.1f s wall; %.0f molecules, %lld grains\n", k,
+          r.steady ? "steady" : "NOT steady (max steps reached)", r.transient_steps, r.steps, 1e3 * r.simulated_time,
+          r.wall_seconds, r.molecules, r.grains);
+    else
+      std::printf(
+          "stage %d: %s after %lld of %lld intervals, %.1f ms simulated, %.1f s wall; %lld grains (%.3g real), "
+          "grain kinetic energy %.3g J\n",
+          k, r.steady ? "steady" : "NOT steady (max time reached)", r.transient_steps, r.steps, 1e3 * r.simulated_time,
+          r.wall_seconds, r.grains, weight * static_cast<double>(r.grains), r.grain_kinetic_energy);
   };
   print(2);
   std::printf("erosion: power law K = %.4e s/m calibrated to eq. 27 at %.0f m (%.4f kg/s over r < %.0f m)\n",
@@ -360,6 +374,12 @@ int run(const Options& o) {
       watch.crossings.plot_histograms(h, out + "_crossings_stage" + std::to_string(k) + ".png");
     }
   sc.outflow().write_csv(out + "_outflow.csv", 0.0, sc.dem().time());
+  {
+    io::CsvWriter csv(out + "_history.csv",
+                      {"stage", "time_s", "molecules", "real_grains", "grain_kinetic_energy_j", "departed_kg"});
+    for (const auto& h : sc.history())
+      csv.row({static_cast<double>(h.stage), h.time, h.molecules, h.grains, h.grain_kinetic_energy, h.departed});
+  }
   // Erosion profile (stage 2 and the last field's), and what each ring lost.
   {
     const auto& rings = sc.injector().rings();
@@ -414,8 +434,10 @@ int run(const Options& o) {
   ho.deposition().write_profile_csv(out + "_deposition_profile.csv");
   const double departed_kg = sc.mass_ledger().departed;
   const double run_time = sc.report(5).simulated_time + sc.report(3).simulated_time;
-  ho.spray().write_summary_csv(out + "_asset.csv", departed_kg / std::max(run_time, 1e-30), departed_kg);
-  ho.spray().write_histograms_csv(out + "_asset_histograms.csv", departed_kg / std::max(run_time, 1e-30), departed_kg);
+  if (departed_kg > 0.0) {  // the asset's files are per kg departed
+    ho.spray().write_summary_csv(out + "_asset.csv", departed_kg / run_time, departed_kg);
+    ho.spray().write_histograms_csv(out + "_asset_histograms.csv", departed_kg / run_time, departed_kg);
+  }
   ho.deposition().plot_profile(out + "_deposition_profile.csv", out + "_deposition.png");
   io::run_gnuplot(
       out + "_plots.gp",
@@ -429,6 +451,14 @@ int run(const Options& o) {
           "_erosion.csv' every ::1 using (($1+$2)/2):4 with steps title 'stage 2 gas', "
           "'' every ::1 using (($1+$2)/2):6 with steps title 'last gas field'\n"
           "set xrange [*:*]\nset output '" +
+          out +
+          "_history.png'\nset title 'convergence: real grains in the domain (stages 3-5)'\n"
+          "set xlabel 'grain time [s]'\nset ylabel 'real grains'\nset y2label 'kinetic energy [J]'\n"
+          "set y2tics\nplot '" +
+          out +
+          "_history.csv' every ::1 using ($1!=2&&$1!=4?$2:1/0):4 with lines title 'grains', "
+          "'' every ::1 using ($1!=2&&$1!=4?$2:1/0):5 axes x1y2 with lines title 'kinetic energy'\n"
+          "unset y2tics\nunset y2label\nset output '" +
           out +
           "_speed_r15.png'\n"
           "set title 'grains crossing r = 15 m'\nset xlabel 'radial speed [m/s]'\nset ylabel 'angle [deg]'\n"

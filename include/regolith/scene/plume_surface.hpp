@@ -160,6 +160,16 @@ struct StageReport {
   coupling::CouplingLedger coupling{};                                    ///< the stage's coupler (3, 4, 5)
 };
 
+/// One row of the scene's convergence history (every `history_every` steps or intervals).
+struct HistoryRow {
+  int stage = 0;
+  double time = 0.0;                  ///< [s] of the clock of the stage's engine (gas in 2 and 4, grains in 3 and 5)
+  double molecules = 0.0;             ///< simulated molecules
+  double grains = 0.0;                ///< real grains in the domain (W each)
+  double grain_kinetic_energy = 0.0;  ///< real [J]
+  double departed = 0.0;              ///< real kg departed so far
+};
+
 namespace detail {
 template <class S>
 struct frozen_scheme {
@@ -395,6 +405,11 @@ class PlumeSurface {
   [[nodiscard]] const OutflowLedger& outflow() const noexcept { return *outflow_; }
   /// Every departure so far (plume frame), in order.
   [[nodiscard]] const std::vector<DepartingGrain>& departures() const noexcept { return departures_; }
+  /// The convergence history: a row every history_every() steps (gas stages) or intervals
+  /// (grain stages), from each stage's start.
+  [[nodiscard]] const std::vector<HistoryRow>& history() const noexcept { return history_; }
+  [[nodiscard]] long long history_every() const noexcept { return history_every_; }
+  void set_history_every(long long n) { history_every_ = require_count("history_every", n, 1, 1LL << 40); }
   /// Which stage last ran (0 before stage 2).
   [[nodiscard]] int stage() const noexcept { return stage_; }
 
@@ -433,6 +448,7 @@ class PlumeSurface {
     for (; k < s.max_steps && !detector.steady(); ++k) {
       step(*this);
       detector.add(near_field());
+      if (k % history_every_ == 0) record(r.stage, gas_.time());
       progress.update(static_cast<double>(k + 1));
     }
     r.steady = detector.steady();
@@ -441,6 +457,7 @@ class PlumeSurface {
     gas_.start_surface_sampling(s.batch_steps);
     for (long long j = 0; j < s.sample_steps; ++j) {
       step(*this);
+      if ((k + j) % history_every_ == 0) record(r.stage, gas_.time());
       progress.update(static_cast<double>(s.max_steps + j + 1));
     }
     progress.finish();
@@ -452,6 +469,12 @@ class PlumeSurface {
     r.grain_kinetic_energy = grain_kinetic_energy();
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     stage_ = r.stage;
+  }
+
+  void record(int stage, double time) {
+    history_.push_back({stage, time, static_cast<double>(gas_.store().size()),
+                        parcel_weight() * static_cast<double>(dem_.grains().size()), grain_kinetic_energy(),
+                        departed_mass_});
   }
 
   // The ground rings, the loads of a gas field, the erosion law's calibration (stage 2) and
@@ -573,6 +596,7 @@ class PlumeSurface {
       interval();
       const double counts[2] = {w * static_cast<double>(dem_.grains().size()), grain_kinetic_energy()};
       detector.add(counts);
+      if (k % history_every_ == 0) record(stage, dem_.time());
       progress.update(static_cast<double>(k + 1));
     }
     r.steady = detector.steady();
@@ -580,6 +604,7 @@ class PlumeSurface {
     for (long long j = 0; j < sample_intervals; ++j) {
       interval();
       if ((j + 1) % s.sample_every == 0) phase->sample(field, dem_, w);
+      if ((k + j) % history_every_ == 0) record(stage, dem_.time());
       progress.update(static_cast<double>(max_intervals + j + 1));
     }
     progress.finish();
@@ -618,6 +643,8 @@ class PlumeSurface {
   Vec3 departed_momentum_ = Vec3::Zero();
   long long departed_grains_ = 0;
   std::optional<OutflowLedger> outflow_;
+  std::vector<HistoryRow> history_;
+  long long history_every_ = 50;
   std::array<StageReport, 4> reports_{};
   Observer observer_;
 };
