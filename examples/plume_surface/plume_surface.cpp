@@ -509,9 +509,10 @@ int run(const Options& o) {
   line("grains at r = 15 m     stage 3:", s3);
   line("                       stage 5:", s5);
   std::printf(
-      "  %s  radial speed p95 at 15 m, stage 3 -> 5: %.1f -> %.1f m/s (%+.1f %%); peak of the grain "
+      "  %s radial speed p95 at 15 m, stage 3 -> 5: %.1f -> %.1f m/s (%+.1f %%; compare --coupling one-way for "
+      "the two-way effect alone); peak of the grain "
       "radial-velocity profile at 15 m (stage 5) %.1f m/s\n",
-      TwoWay ? "one- vs two-way      " : "one-way (no stage 4) ", r3, r5, r3 > 0 ? 100.0 * (r5 / r3 - 1.0) : 0.0,
+      TwoWay ? "stage 5 in stage-4 gas" : "one-way: same gas    ", r3, r5, r3 > 0 ? 100.0 * (r5 / r3 - 1.0) : 0.0,
       peak_grain_ur15);
   std::printf("  maximum height         %.2f m (99th percentile of lofted grains' maxima %.2f m)\n",
               watch.heights.max_height(), watch.heights.grains_lofted() > 0 ? watch.heights.quantile(0.99) : 0.0);
