@@ -17,6 +17,9 @@
 //                      [--contacts on|off] [--restitution 0.8] [--heat on|off] [--scale 1]
 //                      [--weight W] [--seed 2026] [--out plume_surface] [--quick]
 //                      [--save-plume FILE | --resume-plume FILE]
+//                      [--grid uniform|graded] [--fine 0.0125] [--coarse 0.1] [--growth 1.1]
+// --grid graded: the gas on a GradedAxisymmetricGrid (fine cells at the ground, the exit plane,
+// the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes).
 // --quick: a small plume and short stages (seconds; the test suite runs it).
 // Writes <out>_stage3.vtk (stage-2 gas, stage-3 grains) and <out>_stage5.vtk (the last gas
 // field, stage-5 grains) in the meridian plane,
@@ -56,6 +59,8 @@ struct Options {
   double restitution = 0.8, scale = 1.0, weight = 0.0;  // weight 0: chosen from the diameter
   std::uint64_t seed = 2026;
   std::string out = "plume_surface", save_plume, resume_plume;
+  bool graded = false;                               // --grid graded (gas/graded_grid.hpp)
+  double fine = 0.0125, coarse = 0.1, growth = 1.1;  // its sizes [m] and growth ratio
 };
 
 bool on_off(const std::string& k, const std::string& v) {
@@ -101,6 +106,16 @@ Options parse(int argc, char** argv) {
       o.save_plume = v;
     else if (k == "--resume-plume")
       o.resume_plume = v;
+    else if (k == "--grid") {
+      if (v != "uniform" && v != "graded")
+        throw invalid_argument("plume_surface: --grid '" + v + "' is neither 'uniform' nor 'graded'");
+      o.graded = v == "graded";
+    } else if (k == "--fine")
+      o.fine = require_in_range("--fine [m]", std::atof(v.c_str()), 1e-3, 0.5);
+    else if (k == "--coarse")
+      o.coarse = require_in_range("--coarse [m]", std::atof(v.c_str()), 1e-3, 2.0);
+    else if (k == "--growth")
+      o.growth = require_in_range("--growth", std::atof(v.c_str()), 1.0, 2.0);
     else
       throw invalid_argument("plume_surface: unknown option '" + k + "'");
   }
@@ -142,6 +157,22 @@ Case make_case(const Options& o) {
   // Grains need about one domain crossing (36 m at ~40 m/s) before a steady count means anything.
   c.grains = {.max_time = 1.5, .sample_time = 0.2, .min_time = 0.6, .sample_every = 25};
   c.again = {.max_time = 0.6, .sample_time = 0.2, .min_time = 0.2, .sample_every = 25};
+  if (o.graded) {
+    // docs/accuracy-cost.md ("Gas dials"): fine cells at the ground, the exit plane, the axis and
+    // the lip; 625 molecules per step suffice there; the step follows the finest cell, so the
+    // stages take more steps for the same flow time (batches of ~0.4 ms of flow).
+    c.emitted = 625 * o.scale * o.scale;
+    const auto k = static_cast<long long>(std::lround(0.0125 / o.fine * 4.0));  // steps per 2e-5 s
+    c.plume = {.max_steps = 1500 * k,
+               .sample_steps = 300 * k,
+               .batch_steps = 50,
+               .steady = {.batch_steps = static_cast<int>(20 * k), .window_batches = 10, .k_sigma = 3.0}};
+    c.two_way = {.max_steps = 400 * k,
+                 .sample_steps = 300 * k,
+                 .batch_steps = 50,
+                 .steady = {.batch_steps = static_cast<int>(20 * k), .window_batches = 10, .k_sigma = 3.0}};
+    c.grains.interval = c.again.interval = 2e-5;  // the frozen stages keep the uniform run's interval
+  }
   return c;
 }
 
@@ -165,33 +196,54 @@ struct Watch {
   }
 };
 
-template <bool Contacts, bool TwoWay, bool Heat>
-int run(const Options& o);
+template <class Grid, bool Contacts, bool TwoWay, bool Heat>
+int run(const Options& o, const Case& cs, const Grid& grid);
+
+// Each effect is a type: the combination picks the instantiation (absent effects cost nothing).
+template <class Grid>
+int dispatch(const Options& o, const Case& cs, const Grid& grid) {
+  const int key = (o.contacts ? 4 : 0) + (o.two_way ? 2 : 0) + (o.heat ? 1 : 0);
+  switch (key) {
+    case 7:
+      return run<Grid, true, true, true>(o, cs, grid);
+    case 6:
+      return run<Grid, true, true, false>(o, cs, grid);
+    case 5:
+      return run<Grid, true, false, true>(o, cs, grid);
+    case 4:
+      return run<Grid, true, false, false>(o, cs, grid);
+    case 3:
+      return run<Grid, false, true, true>(o, cs, grid);
+    case 2:
+      return run<Grid, false, true, false>(o, cs, grid);
+    case 1:
+      return run<Grid, false, false, true>(o, cs, grid);
+    default:
+      return run<Grid, false, false, false>(o, cs, grid);
+  }
+}
 
 }  // namespace
 
 int main(int argc, char** argv) try {
   const Options o = parse(argc, argv);
-  // Each effect is a type: the combination picks the instantiation (absent effects cost nothing).
-  const int key = (o.contacts ? 4 : 0) + (o.two_way ? 2 : 0) + (o.heat ? 1 : 0);
-  switch (key) {
-    case 7:
-      return run<true, true, true>(o);
-    case 6:
-      return run<true, true, false>(o);
-    case 5:
-      return run<true, false, true>(o);
-    case 4:
-      return run<true, false, false>(o);
-    case 3:
-      return run<false, true, true>(o);
-    case 2:
-      return run<false, true, false>(o);
-    case 1:
-      return run<false, false, true>(o);
-    default:
-      return run<false, false, false>(o);
+  const Case cs = make_case(o);
+  if (!o.graded) {
+    const int nx = static_cast<int>(std::lround(cs.top / cs.cell)),
+              nr = static_cast<int>(std::lround(cs.radius / cs.cell));
+    return dispatch(o, cs,
+                    gas::AxisymmetricGrid(0.0, cs.top, cs.radius, {nx, nr}, true, 0.5 * exit_radius / cs.radius));
   }
+  // As examples/plume_impingement --grid graded: volume weighting, fine at the ground, the exit
+  // plane, the axis and the lip radius, growing to --cell axially and --coarse radially.
+  auto axial = gas::graded_edges(
+      0.0, cs.top, {.fine_size = o.fine, .coarse_size = cs.cell, .refine_at = {0.0, exit_height}, .growth = o.growth});
+  auto radial = gas::graded_edges(
+      0.0, cs.radius,
+      {.fine_size = o.fine, .coarse_size = o.coarse, .refine_at = {0.0, exit_radius}, .growth = o.growth});
+  return dispatch(
+      o, cs,
+      gas::GradedAxisymmetricGrid(std::move(axial), std::move(radial), gas::GradedAxisymmetricGrid::Weighting::volume));
 } catch (const regolith::invalid_argument& e) {
   std::fprintf(stderr, "%s\n", e.what());
   return 2;
@@ -202,24 +254,39 @@ int main(int argc, char** argv) try {
 
 namespace {
 
-template <bool Contacts, bool TwoWay, bool Heat>
-int run(const Options& o) {
+template <class Grid, bool Contacts, bool TwoWay, bool Heat>
+int run(const Options& o, const Case& cs, const Grid& grid) {
+  constexpr bool graded = std::is_same_v<Grid, gas::GradedAxisymmetricGrid>;
   const auto t0 = std::chrono::steady_clock::now();
-  const Case cs = make_case(o);
   // ---- gas: stage 2's plume (as examples/plume_impingement) ----
   const gas::Mixture h2o(gas::species("H2O"));
   const double m = h2o[0].mass;
-  const int nx = static_cast<int>(std::lround(cs.top / cs.cell)),
-            nr = static_cast<int>(std::lround(cs.radius / cs.cell));
-  const gas::AxisymmetricGrid grid(0.0, cs.top, cs.radius, {nx, nr}, true, 0.5 * exit_radius / cs.radius);
+  const int nx = grid.cells()[0], nr = grid.cells()[1];
+  const int rings = static_cast<int>(std::lround(cs.radius / cs.cell));  // ground rings of --cell width
+  std::vector<double> x_edges(nx + 1), r_edges(nr + 1);
+  if constexpr (graded) {
+    x_edges = grid.axial_edges(), r_edges = grid.radial_edges();
+  } else {
+    for (int j = 0; j <= nr; ++j) r_edges[j] = j * cs.cell;
+    for (int i = 0; i <= nx; ++i) x_edges[i] = i * cs.cell;
+  }
+  std::vector<double> xs(nx), rs(nr);
+  for (int i = 0; i < nx; ++i) xs[i] = 0.5 * (x_edges[i] + x_edges[i + 1]);
+  for (int j = 0; j < nr; ++j) rs[j] = 0.5 * (r_edges[j] + r_edges[j + 1]);
   const gas::DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
                                {gas::InflowState{1.03e-3 / m, 553.0, Vec3(-2779.0, 0, 0)}}, m);
-  const double dt = std::min(2e-5, 2.0 * cs.cell / (2779.0 + 3 * std::sqrt(2 * constants::boltzmann * 553.0 / m)));
-  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / cs.radius, 0.5 * exit_radius / cs.radius);
-  const double fn = nozzle.number_rate() * dt / (cs.emitted * w_nozzle);
+  const double smallest = graded ? o.fine : cs.cell;
+  const double dt = std::min(2e-5, 2.0 * smallest / (2779.0 + 3 * std::sqrt(2 * constants::boltzmann * 553.0 / m)));
+  double fn;
+  if constexpr (graded) {
+    fn = nozzle.number_rate() * dt * grid.mean_inverse_weight(exit_height - 1e-9, exit_radius) / cs.emitted;
+  } else {
+    const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / cs.radius, 0.5 * exit_radius / cs.radius);
+    fn = nozzle.number_rate() * dt / (cs.emitted * w_nozzle);
+  }
   gas::Dsmc gas(grid, h2o, gas::Vhs(h2o), gas::LarsenBorgnakke(h2o), gas::DsmcSettings{dt, fn, o.seed, 10.0}, nozzle,
                 gas::BoxWalls(grid, gas::Diffuse{})
-                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), nr)
+                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), rings)
                     .vacuum(0, gas::Side::upper)
                     .vacuum(1, gas::Side::upper));
   gas.reset_sigma_g_max(553.0);
@@ -241,6 +308,9 @@ int run(const Options& o) {
   using Law = std::conditional_t<Contacts, grain::LinearSpringDashpot, grain::NoContact>;
   grain::Dem<Law, grain::VelocityVerlet, grain::Gravity> dem({mat}, ds, Law{}, grain::VelocityVerlet{},
                                                              grain::Gravity{Vec3(-lunar::surface_gravity_dem, 0, 0)});
+  // Table III's step can exceed the contact law's critical one (e = 1 has no damping to absorb
+  // the integrator's energy gain): the smaller of the two bounds the sub-steps.
+  if constexpr (Contacts) dem.set_time_step(std::min(ds.time_step, 0.95 * dem.critical_step_for(0.5 * d_min, 0)));
   // The ground: Table II's particle-wall contact, or without contacts the reference's elastic rebound.
   if constexpr (Contacts)
     dem.add_wall(grain::Wall::contact(Vec3::Zero(), Vec3::UnitX(), 0, "ground"));
@@ -281,8 +351,11 @@ int run(const Options& o) {
   hs.asset = scene::AssetPlacement{};  // a 3 m radius, 4 m tall cylinder 100 m away
   scene::PlumeSurface sc(std::move(gas), std::move(dem), scheme, ero, scene::BallisticHandOff(hs));
 
-  std::printf("plume_surface: H2O plume, %d x %d cells of %.3f m (radius %.0f m), dt = %.1e s, F_N = %.3e\n", nx, nr,
-              cs.cell, cs.radius, dt, fn);
+  std::printf(
+      "plume_surface: H2O plume, %s grid %d x %d cells of %.4f to %.3f m (radius %.0f m), dt = %.1e s, "
+      "F_N = %.3e\n",
+      graded ? "graded" : "uniform", nx, nr, smallest, graded ? std::max(cs.cell, o.coarse) : cs.cell, cs.radius, dt,
+      fn);
   std::printf("grains: %s, parcels of W = %.0f, contacts %s (e = %.2f), %s coupling, heat %s, grain step %.3e s\n",
               o.carrier ? "Carrier distribution 0.1-5 mm" : (std::to_string(o.diameter * 1e3) + " mm").c_str(), weight,
               Contacts ? "on" : "off", o.restitution, TwoWay ? "two-way" : "one-way", Heat ? "on" : "off",
@@ -342,10 +415,11 @@ int run(const Options& o) {
 
   // ---- outputs ----
   const std::string out = o.out;
-  std::vector<double> r_edges(nr + 1), x_edges(nx + 1);
-  for (int j = 0; j <= nr; ++j) r_edges[j] = j * cs.cell;
-  for (int i = 0; i <= nx; ++i) x_edges[i] = i * cs.cell;
-  const coupling::CellLayout layout = coupling::meridian_plane_layout(grid);
+  // VTK in the meridian plane: r along x, the height along y (components radial, vertical, azimuthal).
+  coupling::CellLayout layout;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < nr; ++j) layout.order.push_back(static_cast<std::uint32_t>(i + nx * j));
+  layout.components = {1, 0, 2};
   auto write_fields = [&](const std::string& path, const gas::GasField& field, int grain_stage) {
     std::vector<double> nd, t;
     Array3X u(3, static_cast<Index>(layout.order.size()));
@@ -415,8 +489,8 @@ int run(const Options& o) {
     if (rr >= cs.radius) continue;
     io::CsvWriter csv(out + "_lines_r" + std::to_string(static_cast<int>(rr)) + ".csv", cols);
     for (int i = 0; i < nx; ++i) {
-      const std::uint32_t c = grid.cell_of((i + 0.5) * cs.cell, rr, 0.0);
-      csv.row(line_row(exit_height - (i + 0.5) * cs.cell, c));
+      const std::uint32_t c = grid.cell_of(xs[i], rr, 0.0);
+      csv.row(line_row(exit_height - xs[i], c));
       const auto g = phase.mean(c);
       if (rr == 15.0 && g.grains > 0 && std::isfinite(g.velocity[1]))
         peak_grain_ur15 = std::max(peak_grain_ur15, g.velocity[1]);
@@ -426,8 +500,7 @@ int run(const Options& o) {
     char name[64];
     std::snprintf(name, sizeof name, "_lines_depth%.1f.csv", depth);
     io::CsvWriter csv(out + name, cols);
-    for (int j = 0; j < nr; ++j)
-      csv.row(line_row((j + 0.5) * cs.cell, grid.cell_of(exit_height - depth, (j + 0.5) * cs.cell, 0.0)));
+    for (int j = 0; j < nr; ++j) csv.row(line_row(rs[j], grid.cell_of(exit_height - depth, rs[j], 0.0)));
   }
   const auto& ho = sc.hand_off();
   ho.deposition().write_csv(out + "_deposition.csv");
