@@ -154,9 +154,12 @@ Case make_case(const Options& o) {
   c.cell = 0.1 / o.scale, c.radius = 36.0, c.top = 5.0, c.emitted = 2500 * o.scale * o.scale;
   c.plume = {.max_steps = static_cast<long long>(1500 * o.scale), .sample_steps = 300, .batch_steps = 50};
   c.two_way = {.max_steps = 400, .sample_steps = 300, .batch_steps = 50};
-  // Grains need about one domain crossing (36 m at ~40 m/s) before a steady count means anything.
-  c.grains = {.max_time = 1.5, .sample_time = 0.2, .min_time = 0.6, .sample_every = 25};
-  c.again = {.max_time = 0.6, .sample_time = 0.2, .min_time = 0.2, .sample_every = 25};
+  // Grains need their residence time in the domain before a steady count means anything: most
+  // skim the ground at 15-30 m/s, so the first leave r = 36 m after ~0.7 s and the departure rate
+  // is still 28 % below the release rate after 2.2 s (docs/plume-surface.md, "Steady state").
+  // Steady: release and departure balance to 10 % over 0.5 s (scene::GrainStageSettings).
+  c.grains = {.max_time = 5.0, .sample_time = 0.2, .min_time = 2.0, .sample_every = 25};
+  c.again = {.max_time = 1.0, .sample_time = 0.2, .min_time = 0.0, .sample_every = 25};
   if (o.graded) {
     // docs/accuracy-cost.md ("Gas dials"): fine cells at the ground, the exit plane, the axis and
     // the lip; 625 molecules per step suffice there; the step follows the finest cell, so the
@@ -395,9 +398,10 @@ int run(const Options& o, const Case& cs, const Grid& grid) {
     else
       std::printf(
           "stage %d: %s after %lld of %lld intervals, %.1f ms simulated, %.1f s wall; %lld grains (%.3g real), "
-          "grain kinetic energy %.3g J\n",
+          "grain kinetic energy %.3g J; released %.3f kg/s, departed %.3f kg/s over the last balance window\n",
           k, r.steady ? "steady" : "NOT steady (max time reached)", r.transient_steps, r.steps, 1e3 * r.simulated_time,
-          r.wall_seconds, r.grains, weight * static_cast<double>(r.grains), r.grain_kinetic_energy);
+          r.wall_seconds, r.grains, weight * static_cast<double>(r.grains), r.grain_kinetic_energy, r.release_rate,
+          r.departure_rate);
   };
   print(2);
   std::printf("erosion: power law K = %.4e s/m calibrated to eq. 27 at %.0f m (%.4f kg/s over r < %.0f m)\n",

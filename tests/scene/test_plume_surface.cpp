@@ -139,6 +139,9 @@ TEST_CASE("PlumeSurface smoke: TwoWay stages 2-5 keep mass, momentum and energy 
 
   const auto& r3 = sc.run_grains(stages.grains);
   CHECK(r3.ran);
+  // 4 ms of grains cannot balance release against departure over a 0.5 s window.
+  CHECK_FALSE(r3.steady);
+  CHECK(r3.transient_steps == 200);  // the whole max_time, at the 2e-5 s gas step
   check_grains_finite(sc);
   check_mass_ledger(sc);
   // Everything eroded in stage 3 came at eq. 27's rate over the stage's time.
@@ -260,4 +263,34 @@ TEST_CASE("PlumeSurface: bad set-ups are refused with the parameter named") {
   scene::GrainStageSettings bad;
   bad.max_time = -1.0;
   CHECK_THROWS_WITH_AS(bad.validate(), doctest::Contains("max_time"), invalid_argument);
+}
+
+TEST_CASE("ReleaseBalance: steady when as much mass leaves as erosion releases, to the tolerance and Poisson noise") {
+  // Bernoulli streams of 2 kg parcels over a 2000-interval window: ~1000 released. Equal rates:
+  // the difference has sd sqrt(2 * 2000 * 0.25) = 32 parcels against an allowance of
+  // 0.1 * 1000 + 3 sqrt(2000) = 234 (7 sd: no false failure). Departure at 0.3 (a 40 % deficit):
+  // a difference of 400 +- 29 against 100 + 3 sqrt(1600) = 220 (6 sd: no false pass).
+  auto feed = [](double p_departure) {
+    scene::ReleaseBalance b(2000, 0.1, 3.0);
+    Rng rng(3, 1);
+    double released = 0.0, departed = 0.0;
+    long long nr = 0, nd = 0;
+    b.add(released, departed, nr, nd);
+    for (int k = 0; k < 5000; ++k) {
+      if (rng.uniform() < 0.5) released += 2.0, ++nr;
+      if (rng.uniform() < p_departure) departed += 2.0, ++nd;
+      b.add(released, departed, nr, nd);
+      if (k + 1 < 2000) REQUIRE_FALSE(b.full());  // no verdict before a whole window
+    }
+    return b;
+  };
+  const scene::ReleaseBalance equal = feed(0.5), deficit = feed(0.3);
+  CHECK(equal.full());
+  CHECK(equal.balanced());
+  CHECK(equal.released() == doctest::Approx(2.0 * 1000).epsilon(0.1));  // 2 kg x ~1000 (sd 22)
+  CHECK(equal.duration(1e-3) == doctest::Approx(2.0));
+  CHECK_FALSE(deficit.balanced());
+  CHECK(deficit.departed() < 0.75 * deficit.released());
+  CHECK_THROWS_WITH_AS(scene::ReleaseBalance(0, 0.1, 3.0), doctest::Contains("window"), invalid_argument);
+  CHECK_THROWS_WITH_AS(scene::ReleaseBalance(10, 1.5, 3.0), doctest::Contains("tolerance"), invalid_argument);
 }

@@ -35,6 +35,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -80,13 +81,23 @@ struct GasStageSettings {
 };
 
 /// Stages 3 and 5: grains to a steady state in a frozen gas, then averages.
+///
+/// Steady (the reference's test, its section II J): the mass released and the mass that left
+/// the domain over the last `balance_window` agree to `balance_tolerance` of the released
+/// mass plus `steady.k_sigma` Poisson standard errors of the two grain counts, and the real
+/// grain count and kinetic energy pass the SteadyStateDetector (fed only after `min_time`).
+/// The rate balance is what makes the count steady: the count is the time integral of
+/// release minus departure, a random walk whose batch means the detector's slope test alone
+/// cannot judge.
 struct GrainStageSettings {
-  double interval = 0.0;     ///< [s] between erosion releases, hand-offs and observations; 0: the gas step
-  double max_time = 0.5;     ///< [s] transient at most (then sampled even if not steady)
-  double sample_time = 0.1;  ///< [s] averaging window
-  double min_time = 0.0;     ///< [s] transient at least (grains need a domain crossing before steady)
-  int sample_every = 10;     ///< intervals between grain-phase samples
-  int batch_samples = 10;    ///< grain-phase samples per batch (its standard errors)
+  double interval = 0.0;           ///< [s] between erosion releases, hand-offs and observations; 0: the gas step
+  double max_time = 0.5;           ///< [s] transient at most (then sampled even if not steady)
+  double sample_time = 0.1;        ///< [s] averaging window
+  double min_time = 0.0;           ///< [s] transient at least (grains need a domain crossing before steady)
+  int sample_every = 10;           ///< intervals between grain-phase samples
+  int batch_samples = 10;          ///< grain-phase samples per batch (its standard errors)
+  double balance_window = 0.5;     ///< [s] over which release and departure are compared
+  double balance_tolerance = 0.1;  ///< |released - departed| allowed, as a fraction of released
   gas::SteadyStateSettings steady{.batch_steps = 100, .window_batches = 10, .k_sigma = 3.0};
   void validate() const {
     require_non_negative("GrainStageSettings::interval [s]", interval);
@@ -95,6 +106,8 @@ struct GrainStageSettings {
     require_non_negative("GrainStageSettings::min_time [s]", min_time);
     require_count("GrainStageSettings::sample_every", sample_every, 1, 1 << 30);
     require_count("GrainStageSettings::batch_samples", batch_samples, 1, 1 << 30);
+    require_positive("GrainStageSettings::balance_window [s]", balance_window);
+    require_in_range("GrainStageSettings::balance_tolerance", balance_tolerance, 0.0, 1.0);
   }
 };
 
@@ -131,6 +144,58 @@ struct Erosion {
 };
 
 /// Real-mass bookkeeping of the grains (kg and simulated grains; W real grains each).
+/// The reference's steady-state test for the grain stages (its section II J): as much mass
+/// leaves the domain as erosion releases. Fed the cumulative released and departed mass (real
+/// kg) and simulated grain counts once per interval; over the last `window` intervals the two
+/// masses must agree to `tolerance` of the released mass plus `k_sigma` Poisson standard
+/// errors (the grain counts of both streams, at their mean parcel mass).
+class ReleaseBalance {
+ public:
+  ReleaseBalance(long long window, double tolerance, double k_sigma)
+      : window_(window), tolerance_(tolerance), k_sigma_(k_sigma) {
+    require_count("ReleaseBalance::window [intervals]", window, 1, 1LL << 40);
+    require_in_range("ReleaseBalance::tolerance", tolerance, 0.0, 1.0);
+    require_non_negative("ReleaseBalance::k_sigma", k_sigma);
+  }
+  void add(double released, double departed, long long released_grains, long long departed_grains) {
+    tallies_.push_back({released, departed, released_grains, departed_grains});
+    if (static_cast<long long>(tallies_.size()) > window_ + 1) tallies_.pop_front();
+  }
+  /// A whole window has been fed.
+  [[nodiscard]] bool full() const noexcept { return static_cast<long long>(tallies_.size()) == window_ + 1; }
+  /// Real mass released / departed over the window [kg].
+  [[nodiscard]] double released() const noexcept {
+    return full() ? tallies_.back().released - tallies_.front().released : 0.0;
+  }
+  [[nodiscard]] double departed() const noexcept {
+    return full() ? tallies_.back().departed - tallies_.front().departed : 0.0;
+  }
+  /// Simulated grains released plus departed over the window.
+  [[nodiscard]] long long grains() const noexcept {
+    if (!full()) return 0;
+    const Tally &a = tallies_.front(), &b = tallies_.back();
+    return (b.released_grains - a.released_grains) + (b.departed_grains - a.departed_grains);
+  }
+  /// The window's length for intervals of dt [s].
+  [[nodiscard]] double duration(double dt) const noexcept { return static_cast<double>(window_) * dt; }
+  [[nodiscard]] bool balanced() const noexcept {
+    if (!full()) return false;
+    const double r = released(), d = departed();
+    const auto n = static_cast<double>(grains());
+    const double parcel = n > 0 ? (r + d) / n : 0.0;
+    return std::abs(r - d) <= tolerance_ * r + k_sigma_ * parcel * std::sqrt(n);
+  }
+
+ private:
+  struct Tally {
+    double released, departed;
+    long long released_grains, departed_grains;
+  };
+  long long window_;
+  double tolerance_, k_sigma_;
+  std::deque<Tally> tallies_;
+};
+
 struct MassLedger {
   double eroded = 0.0;                                                       ///< lifted off the ground by the law [kg]
   double held = 0.0;                                                         ///< eroded, not yet a whole grain [kg]
@@ -158,6 +223,9 @@ struct StageReport {
   double erosion_rate = 0.0;          ///< the law's total rate over the rings under the stage's loads [kg/s]
   double erosion_coefficient = std::numeric_limits<double>::quiet_NaN();  ///< the law's K (if it has one)
   coupling::CouplingLedger coupling{};                                    ///< the stage's coupler (3, 4, 5)
+  /// Stages 3 and 5: real mass released and departed per second over the last balance window
+  /// of the transient [kg/s] (equal within the tolerance when steady).
+  double release_rate = 0.0, departure_rate = 0.0;
 };
 
 /// One row of the scene's convergence history (every `history_every` steps or intervals).
@@ -592,14 +660,32 @@ class PlumeSurface {
       collect_departures();
       if (observer_) observer_(*this, stage);
     };
-    for (; k < max_intervals && !(detector.steady() && k >= min_intervals); ++k) {
+    ReleaseBalance balance(std::max<long long>(1, std::llround(s.balance_window / dt)), s.balance_tolerance,
+                           s.steady.k_sigma);
+    auto tally = [&] {
+      long long released_grains = 0;
+      if (injector_)
+        for (const long long n : injector_->released_grains()) released_grains += n;
+      balance.add(injector_ ? injector_->total_released() : 0.0, departed_mass_, released_grains, departed_grains_);
+    };
+    tally();
+    bool steady = false;
+    for (; k < max_intervals && !steady; ++k) {
       interval();
-      const double counts[2] = {w * static_cast<double>(dem_.grains().size()), grain_kinetic_energy()};
-      detector.add(counts);
+      tally();
+      if (k + 1 >= min_intervals) {
+        const double counts[2] = {w * static_cast<double>(dem_.grains().size()), grain_kinetic_energy()};
+        detector.add(counts);
+      }
+      steady = balance.balanced() && detector.steady();
       if (k % history_every_ == 0) record(stage, dem_.time());
       progress.update(static_cast<double>(k + 1));
     }
-    r.steady = detector.steady();
+    r.steady = steady;
+    if (balance.full()) {
+      r.release_rate = balance.released() / balance.duration(dt);
+      r.departure_rate = balance.departed() / balance.duration(dt);
+    }
     r.transient_steps = k;
     for (long long j = 0; j < sample_intervals; ++j) {
       interval();
