@@ -19,7 +19,7 @@ if(REGOLITH_BUILD_TESTS AND regolith_vtk_python)
       "quickstart"
       "gas_relaxation"
       "grain_bed"
-      "plume_impingement|--cell|0.25|--radius|6|--steps|300|--sample|100|--emitted|400"
+      "plume_impingement|--fine|0.1|--coarse|0.5|--cell|0.25|--radius|6|--steps|300|--sample|100|--emitted|400"
       "plume_surface|--quick")
   foreach(run IN LISTS vtk_example_runs)
     string(REPLACE "|" ";" run "${run}")

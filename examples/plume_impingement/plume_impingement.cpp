@@ -4,19 +4,20 @@
 // at 200 K, and expands into vacuum; axisymmetric DSMC with radial weighting.
 //
 // Coordinates: x is the height above the surface (the axis of the grid), r the distance from
-// the nozzle centreline. The default case is coarse (10 cm cells, far above the mean free
-// path of the dense core, where cells are set to equilibrium instead of collided:
-// DsmcSettings::equilibrium_limit) and runs in minutes; --cell, --emitted and --steps scale it
-// toward the reference's resolution (docs/plume.md says how far the default is from it).
+// the nozzle centreline. The default grid is a GradedAxisymmetricGrid (graded_grid.hpp) with
+// volume weighting: --fine cells (1.25 cm) at the ground (x = 0), the exit plane and lip
+// (x = 4 m), the axis and the lip radius (0.81 m), growing by --growth per cell up to --cell
+// axially and --coarse radially. docs/accuracy-cost.md ("Gas dials") measured it against
+// uniform cells: 4x cheaper than the 10 cm uniform grid and every surface load closer to the
+// finest run; cells still far above the mean free path of the dense core are set to
+// equilibrium instead of collided (DsmcSettings::equilibrium_limit). --grid uniform is the
+// square-cell grid with radial weighting (10 cm: the earlier default).
 //
-// --grid graded swaps the uniform grid for a GradedAxisymmetricGrid (graded_grid.hpp) with
-// volume weighting: --fine cells at the ground (x = 0), the exit plane and lip (x = 4 m), the
-// axis and the lip radius (0.81 m), growing by --growth per cell up to --cell axially and
-// --coarse radially (docs/accuracy-cost.md, "Gas grid", for what it buys).
-//
-// Usage: plume_impingement [--cell 0.1] [--radius 36] [--top 5] [--steps 1500] [--sample 300]
-//                          [--emitted 2500] [--limit 10] [--seed 2026] [--out plume]
-//                          [--grid uniform|graded] [--fine 0.05] [--coarse 0.4] [--growth 1.1]
+// Usage: plume_impingement [--grid graded|uniform] [--fine 0.0125] [--coarse 0.1] [--growth 1.1]
+//                          [--cell 0.1] [--radius 36] [--top 5] [--steps S] [--sample N]
+//                          [--emitted E] [--limit 10] [--seed 2026] [--out plume]
+// S, N and E default to 6000, 1200 and 625 on the graded grid (30 ms and 6 ms of flow at its
+// 5.1e-6 s step) and to 1500, 300 and 2500 on the uniform one (the same flow times at 2e-5 s).
 // Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_line_r15.csv,
 // <out>_line_r35.csv, <out>_line_depth1.5.csv, <out>_line_depth3.5.csv and PNG plots.
 #include <algorithm>
@@ -36,12 +37,12 @@ using namespace regolith::gas;
 namespace {
 struct Options {
   double cell = 0.1, radius = 36.0, top = 5.0, limit = 10.0;
-  int steps = 1500, sample = 300;
-  double emitted = 2500;  // simulated molecules emitted per step (sets F_N)
+  int steps = -1, sample = -1;  // -1: the grid's default (below)
+  double emitted = -1;          // simulated molecules emitted per step (sets F_N); -1: the grid's default
   std::uint64_t seed = 2026;
   std::string out = "plume";
-  bool graded = false;                             // --grid graded
-  double fine = 0.05, coarse = 0.4, growth = 1.1;  // the graded grid's sizes [m] and growth ratio
+  bool graded = true;                                // --grid graded (default) or uniform
+  double fine = 0.0125, coarse = 0.1, growth = 1.1;  // the graded grid's sizes [m] and growth ratio
 };
 
 Options parse(int argc, char** argv) {
@@ -81,6 +82,19 @@ Options parse(int argc, char** argv) {
     else
       throw invalid_argument("plume_impingement: unknown option '" + k + "'");
   }
+  // The same 30 ms of transient and 6 ms of sampling on either grid; 625 molecules per step is
+  // the graded grid's knee (docs/accuracy-cost.md), 2500 the uniform 10 cm grid's.
+  if (o.steps < 0) o.steps = o.graded ? 6000 : 1500;
+  if (o.sample < 0) o.sample = o.graded ? 1200 : 300;
+  if (o.emitted < 0) o.emitted = o.graded ? 625 : 2500;
+  require_positive("--cell [m]", o.cell);
+  require_positive("--radius [m]", o.radius);
+  require_positive("--emitted", o.emitted);
+  require_positive("--fine [m]", o.fine);
+  require_positive("--coarse [m]", o.coarse);
+  require_in_range("--growth", o.growth, 1.0, 2.0);
+  require_count("--steps", o.steps, 1, 1 << 30);
+  require_count("--sample", o.sample, 1, 1 << 30);
   return o;
 }
 
@@ -259,7 +273,9 @@ int run(const Options& opt, const Grid& grid) {
                                                                  : std::numeric_limits<double>::infinity();
         const double h = cell_size(i, j);
         knudsen.push_back(h / lambda);
-        if (c.number_density > 0) {
+        // A cell that held under one molecule per step on average has no temperature worth the
+        // name (one molecule's spread is zero): it does not count toward the resolution figure.
+        if (c.number_density > 0 && molecules.back() >= 1.0) {
           ++gas_cells;
           if (h > lambda) ++coarse_cells;
           worst_ratio = std::max(worst_ratio, h / lambda);
@@ -404,15 +420,22 @@ int run(const Options& opt, const Grid& grid) {
       sim.step_count(), 1e3 * sim.time(),
       detector.steady() ? "near field (r < 10 m) steady" : "NOT steady (--steps ran out)", sampling_from, opt.sample,
       wall, particle_steps / wall);
-  if (!detector.steady())
-    for (std::size_t q = 0; q < 1 + probes.size(); ++q)
-      std::printf("  drift of watched quantity %zu over the last window: %.2e per step, %.1f standard errors\n", q,
-                  detector.slope(q) / std::max(1e-300, std::abs(near_field()[q])),
-                  detector.slope(q) / detector.slope_error(q));
+  if (!detector.steady()) {
+    for (std::size_t q = 0; q < 1 + probes.size(); ++q) {
+      if (detector.slope_error(q) > 0.0)
+        std::printf("  drift of watched quantity %zu over the last window: %.2e per step, %.1f standard errors\n", q,
+                    detector.slope(q) / std::max(1e-300, std::abs(near_field()[q])),
+                    detector.slope(q) / detector.slope_error(q));
+      else  // a transient shorter than one detector window, or a quantity that never changed
+        std::printf("  watched quantity %zu: no drift measured over the transient\n", q);
+    }
+  }
   std::printf("molecules at the end: %zu; equilibrium-limited cells in the last step: %llu of %u\n", sim.store().size(),
               static_cast<unsigned long long>(sim.last_equilibrium_cells()), sim.cell_count());
-  std::printf("resolution: %d of %d cells holding gas are larger than the local mean free path (worst: %.0f times)\n",
-              coarse_cells, gas_cells, worst_ratio);
+  std::printf(
+      "resolution: %d of %d cells holding >= 1 molecule per step are larger than the local mean free path (worst: %.0f "
+      "times)\n",
+      coarse_cells, gas_cells, worst_ratio);
   std::printf(
       "shock on the axis (steepest drop of the axial velocity): %.2f m above the surface, %.2f m below the exit"
       " (reference Fig. 9: bow shock from 2.7 m below the exit)\n",
