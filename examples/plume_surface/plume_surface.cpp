@@ -14,12 +14,14 @@
 // toward the reference: cells / s, molecules x s^2, W / s^3 (cost ~ s^3 or more).
 //
 // Usage: plume_surface [--diameter 1e-3 | --distribution carrier] [--coupling two-way|one-way]
-//                      [--contacts on|off] [--restitution 0.8] [--heat on|off] [--scale 1]
+//                      [--contacts on|off] [--restitution 0.8] [--heat on|off] [--rotation on|off] [--scale 1]
 //                      [--weight W] [--seed 2026] [--out plume_surface] [--quick]
 //                      [--save-plume FILE | --resume-plume FILE]
 //                      [--grid uniform|graded] [--fine 0.0125] [--coarse 0.1] [--growth 1.1]
 // --grid graded: the gas on a GradedAxisymmetricGrid (fine cells at the ground, the exit plane,
 // the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes).
+// --rotation off: grains never rotate, as the reference assumes (its section II I, assumption 4);
+// a grain sliding on the ground then slows at mu g instead of rolling on at 5/7 of its speed.
 // --quick: a small plume and short stages (seconds; the test suite runs it).
 // Writes <out>_stage3.vtk (stage-2 gas, stage-3 grains) and <out>_stage5.vtk (the last gas
 // field, stage-5 grains) in the meridian plane,
@@ -55,7 +57,7 @@ namespace {
 struct Options {
   double diameter = 1e-3;  // [m]
   bool carrier = false;    // the Carrier size distribution (0.1-5 mm) instead of one diameter
-  bool two_way = true, contacts = true, heat = true, quick = false;
+  bool two_way = true, contacts = true, heat = true, quick = false, rotation = true;
   double restitution = 0.8, scale = 1.0, weight = 0.0;  // weight 0: chosen from the diameter
   std::uint64_t seed = 2026;
   std::string out = "plume_surface", save_plume, resume_plume;
@@ -92,6 +94,8 @@ Options parse(int argc, char** argv) {
       o.contacts = on_off(k, v);
     else if (k == "--heat")
       o.heat = on_off(k, v);
+    else if (k == "--rotation")
+      o.rotation = on_off(k, v);
     else if (k == "--restitution")
       o.restitution = require_in_left_open("--restitution", std::atof(v.c_str()), 0.0, 1.0);
     else if (k == "--scale")
@@ -342,6 +346,7 @@ int run(const Options& o, const Case& cs, const Grid& grid) {
   ero.injector.grain_density = grain_density;
   ero.injector.parcel_weight = weight;
   ero.injector.seed = o.seed;
+  ero.injector.rotation = o.rotation;
   ero.erosion_radius = std::min(10.0, cs.radius);
   ero.calibrate_at_height = hover;
 
@@ -359,10 +364,11 @@ int run(const Options& o, const Case& cs, const Grid& grid) {
       "F_N = %.3e\n",
       graded ? "graded" : "uniform", nx, nr, smallest, graded ? std::max(cs.cell, o.coarse) : cs.cell, cs.radius, dt,
       fn);
-  std::printf("grains: %s, parcels of W = %.0f, contacts %s (e = %.2f), %s coupling, heat %s, grain step %.3e s\n",
-              o.carrier ? "Carrier distribution 0.1-5 mm" : (std::to_string(o.diameter * 1e3) + " mm").c_str(), weight,
-              Contacts ? "on" : "off", o.restitution, TwoWay ? "two-way" : "one-way", Heat ? "on" : "off",
-              sc.dem().time_step());
+  std::printf(
+      "grains: %s, parcels of W = %.0f, contacts %s (e = %.2f), %s coupling, heat %s, rotation %s, grain step %.3e s\n",
+      o.carrier ? "Carrier distribution 0.1-5 mm" : (std::to_string(o.diameter * 1e3) + " mm").c_str(), weight,
+      Contacts ? "on" : "off", o.restitution, TwoWay ? "two-way" : "one-way", Heat ? "on" : "off",
+      o.rotation ? "on" : "off", sc.dem().time_step());
 
   Watch watch{
       scene::RadialCrossings(

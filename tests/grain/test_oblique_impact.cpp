@@ -127,3 +127,37 @@ TEST_CASE("A sphere launched sliding on a rough plane rolls at 5/7 of its speed 
   // rolling persists (elastic tangential spring, no rolling resistance)
   CHECK(sim.grains().velocity(0).x() == regolith::test::rel(v_roll, 0.005));
 }
+
+TEST_CASE("A sphere that does not rotate slides to rest at the Coulomb deceleration mu g (the reference's grains)") {
+  // GrainInit::rotates = false: infinite moment of inertia, so friction never spins the grain
+  // up to rolling; it decelerates at mu g throughout and stops after t = v0 / (mu g), having
+  // slid v0^2 / (2 mu g) (a block on a rough plane).
+  Material mat = Material::lunar_regolith();
+  mat.restitution = 0.5;
+  mat.friction = 0.2;
+  const double radius = 0.5e-3, v0 = 0.1, g = lunar::surface_gravity_dem;
+  const double m = sphere_mass(2.0 * radius, mat.density);
+  DemSettings s;
+  s.time_step = std::numbers::pi * std::sqrt(m / mat.normal_stiffness) / 100.0;
+  s.domain = {Vec3(-1, -1, -1), Vec3(1, 1, 1)};
+  s.skin = 1e-4;
+  Dem<LinearSpringDashpot, VelocityVerlet, Gravity> sim({mat}, s, {}, {}, Gravity{Vec3(0, 0, -g)});
+  sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
+  sim.insert({.position = Vec3(0, 0, radius - m * g / mat.normal_stiffness),
+              .velocity = Vec3(v0, 0, 0),
+              .radius = radius,
+              .angular_velocity = Vec3(0, 3.0, 0),  // ignored: the grain does not rotate
+              .rotates = false});
+  CHECK_FALSE(sim.grains().rotates(0));
+  CHECK(sim.grains().angular_velocity(0).norm() == 0.0);
+  const double a = mat.friction * g, t_stop = v0 / a, x_stop = v0 * v0 / (2.0 * a);
+  double t_half = -1.0;
+  while (sim.time() < 1.5 * t_stop) {
+    sim.step();
+    if (t_half < 0.0 && sim.grains().velocity(0).x() <= 0.5 * v0) t_half = sim.time();
+  }
+  CHECK(sim.grains().angular_velocity(0).norm() == 0.0);
+  CHECK(t_half == regolith::test::rel(0.5 * t_stop, 0.005));                  // constant deceleration mu g
+  CHECK(sim.grains().position(0).x() == regolith::test::rel(x_stop, 0.005));  // at rest where kinematics says
+  CHECK(std::abs(sim.grains().velocity(0).x()) < 1e-3 * v0);
+}

@@ -84,6 +84,7 @@ struct InjectorSettings {
   double parcel_weight = 1.0;     ///< W: real grains per simulated grain
   double temperature = 200.0;     ///< of released grains [K]
   int material = 0;               ///< Dem material index of released grains
+  bool rotation = true;           ///< false: released grains never rotate (the reference's assumption 4)
   std::uint64_t seed = 1;
   void validate() const {
     require_positive("InjectorSettings::grain_density [kg/m^3]", grain_density);
@@ -194,6 +195,7 @@ class Injector {
     g.init.velocity = Vec3::Zero();
     g.init.temperature = settings_.temperature;
     g.init.material = settings_.material;
+    g.init.rotates = settings_.rotation;
     g.mass = grain_mass(d);
     g.ring = static_cast<std::uint32_t>(ring);
     ++released_[ring];

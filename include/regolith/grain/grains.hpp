@@ -30,6 +30,10 @@ struct GrainInit {
   double temperature = 200.0;            ///< K (mean lunar soil temperature, reference II H)
   int material = 0;                      ///< index into the simulation's materials
   bool frozen = false;                   ///< fixed in space, infinite mass for contacts
+  /// false: the grain never rotates (infinite moment of inertia; contacts still exert their
+  /// friction on it, which then only slows its translation). The reference's grains do not
+  /// rotate (plume-surface-dsmc-dem.txt section II I, assumption 4).
+  bool rotates = true;
 };
 
 class Grains {
@@ -61,14 +65,14 @@ class Grains {
     const Index i = n_++;
     x_.col(i) = g.position.array();
     v_.col(i) = g.frozen ? Eigen::Array3d::Zero().eval() : g.velocity.array().eval();
-    w_.col(i) = g.frozen ? Eigen::Array3d::Zero().eval() : g.angular_velocity.array().eval();
+    w_.col(i) = g.frozen || !g.rotates ? Eigen::Array3d::Zero().eval() : g.angular_velocity.array().eval();
     f_.col(i).setZero();
     t_.col(i).setZero();
     const double m = density * 4.0 / 3.0 * std::numbers::pi * g.radius * g.radius * g.radius;
     radius_.push_back(g.radius);
     mass_.push_back(m);
     inv_mass_.push_back(g.frozen ? 0.0 : 1.0 / m);
-    inv_inertia_.push_back(g.frozen ? 0.0 : 1.0 / (0.4 * m * g.radius * g.radius));
+    inv_inertia_.push_back(g.frozen || !g.rotates ? 0.0 : 1.0 / (0.4 * m * g.radius * g.radius));
     temperature_.push_back(g.temperature);
     material_.push_back(g.material);
     index_of_id_.push_back(i);
@@ -98,6 +102,8 @@ class Grains {
   [[nodiscard]] double inertia(Index i) const { return 0.4 * mass(i) * radius(i) * radius(i); }
   [[nodiscard]] double inverse_inertia(Index i) const { return inv_inertia_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] bool frozen(Index i) const { return inverse_mass(i) == 0.0; }
+  /// Whether torques turn the grain (GrainInit::rotates; frozen grains do not).
+  [[nodiscard]] bool rotates(Index i) const { return inv_inertia_[static_cast<std::size_t>(i)] != 0.0; }
   [[nodiscard]] int material(Index i) const { return material_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] std::uint64_t id(Index i) const { return id_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] double& temperature(Index i) { return temperature_[static_cast<std::size_t>(i)]; }
@@ -108,7 +114,7 @@ class Grains {
     if (!frozen(i)) v_.col(i) = v.array();
   }
   void set_angular_velocity(Index i, const Vec3& w) {
-    if (!frozen(i)) w_.col(i) = w.array();
+    if (!frozen(i) && rotates(i)) w_.col(i) = w.array();
   }
 
   /// Index of the grain with persistent id, or -1 (removed or never inserted); O(1).
