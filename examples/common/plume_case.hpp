@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <limits>
 #include <regolith/gas.hpp>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -127,17 +128,10 @@ PlumeResult run(const Setting& s, const Grid& grid) {
   std::vector<std::uint32_t> probes;
   for (double r : {2.0, 5.0, 10.0})
     if (r < s.radius) probes.push_back(grid.cell_of(1e-6, r, 0.0));
+  std::vector<double> watched(1 + probes.size());
   auto near_field = [&] {
-    std::vector<double> q(1 + probes.size(), 0.0);
-    const ParticleStore& st = sim.store();
-    for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
-      const std::uint32_t c = st.cell(i);
-      if (c >= sim.cell_count()) continue;
-      if (st.position(i)[1] < 10.0) q[0] += sim.weight_factor(c);
-      for (std::size_t k = 0; k < probes.size(); ++k)
-        if (c == probes[k]) q[1 + k] += 1.0;
-    }
-    return q;
+    near_field_quantities(sim, 10.0, probes, watched);
+    return std::span<const double>(watched);
   };
   SteadyStateDetector detector(1 + probes.size(),
                                SteadyStateSettings{.batch_steps = detector_batch, .window_batches = 10});

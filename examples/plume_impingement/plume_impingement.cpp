@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <regolith/gas.hpp>
 #include <regolith/io.hpp>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -171,17 +172,10 @@ int run(const Options& opt, const Grid& grid) {
   std::vector<std::uint32_t> probes;
   for (double r : {2.0, 5.0, 10.0})
     if (r < opt.radius) probes.push_back(grid.cell_of(graded ? 1e-6 : 0.5 * opt.cell, r, 0.0));
+  std::vector<double> q(1 + probes.size());
   auto near_field = [&] {
-    std::vector<double> q(1 + probes.size(), 0.0);
-    const ParticleStore& st = sim.store();
-    for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
-      const std::uint32_t c = st.cell(i);
-      if (c >= sim.cell_count()) continue;
-      if (st.position(i)[1] < 10.0) q[0] += sim.weight_factor(c);
-      for (std::size_t k = 0; k < probes.size(); ++k)
-        if (c == probes[k]) q[1 + k] += 1.0;
-    }
-    return q;
+    near_field_quantities(sim, 10.0, probes, q);
+    return std::span<const double>(q);
   };
   // Batches of 0.4 ms (detector) and 1 ms (sampler) of flow at any dt: 20 and 50 steps of
   // 2e-5 s. Shorter batches at a smaller dt would let the detector pass on a 2 ms window.

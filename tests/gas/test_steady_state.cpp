@@ -179,3 +179,51 @@ TEST_CASE("run_to_steady_state starts sampling once steady and reports clearly w
   CHECK(e.number_density < 0.005 * exact);
   CHECK(std::abs(f.number_density - exact) < 4 * e.number_density);
 }
+
+TEST_CASE("near_field_quantities: the weighted count within a radius of the axis and probe-cell populations") {
+  // A collisionless argon jet from a disk at x = 0.8 m into a radially weighted axisymmetric
+  // grid (weights r / R, so the weighted count differs from the plain one); after 20 steps
+  // the quantities are counted by hand from the store: molecules sit at (x, r, 0).
+  const Mixture mix{{species("Ar"), 1.0}};
+  const double m = mix[0].mass;
+  const AxisymmetricGrid grid(0.0, 1.0, 1.0, {5, 5}, true);
+  const DiskInflow jet(Vec3(0.8, 0, 0), -Vec3::UnitX(), 0.6, {InflowState{1e18, 300.0, Vec3(-400.0, 0, 0)}}, m);
+  const double dt = 2e-5;
+  Dsmc sim(grid, mix, NoCollisions(mix), NoInternal{}, DsmcSettings{dt, jet.number_rate() * dt / 150.0, 5}, jet,
+           BoxWalls(grid, Specular{}).vacuum(0, Side::lower).vacuum(0, Side::upper).vacuum(1, Side::upper));
+  sim.run(20);
+  const double radius = 0.35;
+  const std::vector<std::uint32_t> probes{grid.cell_of(0.5, 0.1, 0), grid.cell_of(0.5, 0.5, 0),
+                                          grid.cell_of(0.5, 0.1, 0)};  // listed twice: both slots
+  double inside = 0, inside_plain = 0;
+  std::vector<double> population(sim.cell_count(), 0.0);
+  const auto& st = sim.store();
+  bool meridian = true;
+  for (Index i = 0; i < st.size(); ++i) {
+    const std::uint32_t c = st.cell(i);
+    if (c >= sim.cell_count()) continue;
+    meridian = meridian && st.position(i)[2] == 0.0;
+    population[c] += 1.0;
+    if (st.position(i)[1] < radius) {
+      inside += grid.weight_factor(c);
+      inside_plain += 1.0;
+    }
+  }
+  REQUIRE(meridian);
+  REQUIRE(inside_plain > 100);
+  REQUIRE(inside < 0.9 * inside_plain);  // the weights matter
+  const std::vector<double> q = near_field_quantities(sim, radius, probes);
+  REQUIRE(q.size() == 4);
+  CHECK(q[0] == inside);  // the same sum in the same order: exact
+  for (std::size_t k = 0; k < probes.size(); ++k) CHECK(q[1 + k] == population[probes[k]]);
+  CHECK(q[1] > 0);
+  CHECK(q[1] == q[3]);
+  std::vector<double> buffer(4, -1.0);
+  near_field_quantities(sim, radius, probes, buffer);
+  CHECK(buffer == q);
+  CHECK_THROWS_AS(near_field_quantities(sim, 0.0, probes, buffer), invalid_argument);
+  const std::vector<std::uint32_t> outside{sim.cell_count()};
+  CHECK_THROWS_AS((void)near_field_quantities(sim, radius, outside), invalid_argument);
+  std::vector<double> short_buffer(2);
+  CHECK_THROWS_AS(near_field_quantities(sim, radius, probes, short_buffer), invalid_argument);
+}

@@ -15,6 +15,7 @@
 // is too strict - it then declares steady late, never early.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -140,6 +141,43 @@ std::vector<double> steady_state_probes(const Sim& sim, const std::vector<std::u
     out[1] += 0.5 * w * mix[static_cast<std::size_t>(st.species(i))].mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     if (slot[c] >= 0) out[2 + static_cast<std::size_t>(slot[c])] += 1.0;
   }
+  return out;
+}
+
+/// The near-field quantities a plume's steady-state detector watches (the staged scene's
+/// stages 2 and 4, examples/plume_impingement, examples/common/plume_case.hpp): out[0] the
+/// real molecule count sum_i w_i (w the relative weight of the molecule's cell) of the
+/// molecules within `radius` [m] of the x axis, sqrt(y^2 + z^2) < radius (axisymmetric
+/// molecules sit at (x, r, 0), so this is r < radius exactly); out[1 + k] the simulated
+/// (unweighted) molecule count of probe_cells[k] (a cell listed twice fills both slots).
+/// The far field may keep filling long after these have settled (slow molecules re-emitted
+/// by a cold ground), so a plume watches its near field rather than the whole count.
+/// Removed molecules not yet dropped by a sort are skipped. Writes out, which must hold
+/// 1 + probe_cells.size() values (a caller's buffer: no allocation per step).
+template <class Sim>
+void near_field_quantities(const Sim& sim, double radius, std::span<const std::uint32_t> probe_cells,
+                           std::span<double> out) {
+  require_positive("near_field_quantities: radius [m]", radius);
+  for (const std::uint32_t c : probe_cells) require_index("near_field_quantities: probe cell", c, sim.cell_count());
+  require(out.size() == 1 + probe_cells.size(), "near_field_quantities: out must hold 1 + probe_cells.size() values");
+  std::fill(out.begin(), out.end(), 0.0);
+  const auto& st = sim.store();
+  for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
+    const std::uint32_t c = st.cell(i);
+    if (c >= sim.cell_count()) continue;  // removed, not yet dropped by a sort
+    const double* p = st.position(i);
+    if (std::sqrt(p[1] * p[1] + p[2] * p[2]) < radius) out[0] += sim.weight_factor(c);
+    for (std::size_t k = 0; k < probe_cells.size(); ++k)
+      if (c == probe_cells[k]) out[1 + k] += 1.0;
+  }
+}
+
+/// near_field_quantities into a new vector of 1 + probe_cells.size() values.
+template <class Sim>
+[[nodiscard]] std::vector<double> near_field_quantities(const Sim& sim, double radius,
+                                                        std::span<const std::uint32_t> probe_cells) {
+  std::vector<double> out(1 + probe_cells.size());
+  near_field_quantities(sim, radius, probe_cells, std::span<double>(out));
   return out;
 }
 

@@ -431,16 +431,7 @@ class PlumeSurface {
     gas::SteadyStateDetector detector(1 + probes.size(), s.steady);
     std::vector<double> q(1 + probes.size());
     auto near_field = [&] {
-      std::fill(q.begin(), q.end(), 0.0);
-      const auto& st = gas_.store();
-      for (Index i = 0; i < static_cast<Index>(st.size()); ++i) {
-        const std::uint32_t c = st.cell(i);
-        if (c >= gas_.cell_count()) continue;
-        const double* p = st.position(i);
-        if (std::sqrt(p[1] * p[1] + p[2] * p[2]) < s.near_field_radius) q[0] += gas_.weight_factor(c);
-        for (std::size_t k = 0; k < probes.size(); ++k)
-          if (c == probes[k]) q[1 + k] += 1.0;
-      }
+      gas::near_field_quantities(gas_, s.near_field_radius, probes, q);
       return std::span<const double>(q);
     };
     Progress progress(static_cast<double>(s.max_steps + s.sample_steps), "stage " + std::to_string(r.stage), "steps");
