@@ -21,49 +21,22 @@
 #include <regolith/grain.hpp>
 #include <regolith/scene.hpp>
 
+#include "smoke_plume_surface.hpp"
+
 using namespace regolith;
 
 namespace {
 
-constexpr double top = 2.0, radius = 3.0, cell = 0.1, exit_height = 1.6, exit_radius = 0.4, diameter = 0.5e-3;
-
-auto make_gas() {
-  const gas::Mixture h2o(gas::species("H2O"));
-  const double m = h2o[0].mass;
-  const gas::AxisymmetricGrid grid(0.0, top, radius, {static_cast<int>(top / cell), static_cast<int>(radius / cell)},
-                                   true, 0.5 * exit_radius / radius);
-  const gas::DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
-                               {gas::InflowState{1.03e-3 / m, 553.0, Vec3(-2779.0, 0, 0)}}, m);
-  const double dt = 2e-5, emitted = 400.0;
-  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / radius, 0.5 * exit_radius / radius);
-  gas::Dsmc sim(grid, h2o, gas::Vhs(h2o), gas::LarsenBorgnakke(h2o),
-                gas::DsmcSettings{dt, nozzle.number_rate() * dt / (emitted * w_nozzle), 3, 10.0}, nozzle,
-                gas::BoxWalls(grid, gas::Diffuse{})
-                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), static_cast<int>(radius / cell))
-                    .vacuum(0, gas::Side::upper)
-                    .vacuum(1, gas::Side::upper));
-  sim.reset_sigma_g_max(553.0);
-  return sim;
-}
+// 10 cm cells, 400 molecules per step, DSMC seed 3; the Dem rebuilds its neighbour lists every
+// 10 steps and allows overlaps up to max_overlap_fraction = 1.
+auto make_gas() { return test::smoke::make_gas(0.1, 400.0, 3); }
 
 template <class Law>
 auto make_dem() {
-  grain::DemSettings s;
-  s.time_step = grain::plume_surface_time_step(diameter);
-  s.domain.lo = Vec3(0.0, -radius, -radius);
-  s.domain.hi = Vec3(top, radius, radius);
+  grain::DemSettings s = test::smoke::dem_settings();
   s.max_overlap_fraction = 1.0;
   s.rebuild_interval = 10;
-  grain::Dem<Law, grain::VelocityVerlet, grain::Gravity> dem({grain::Material::lunar_regolith()}, s, Law{},
-                                                             grain::VelocityVerlet{},
-                                                             grain::Gravity{Vec3(-lunar::surface_gravity_dem, 0, 0)});
-  if constexpr (std::is_same_v<Law, grain::NoContact>)
-    dem.add_wall(grain::Wall::elastic(Vec3::Zero(), Vec3::UnitX()));
-  else
-    dem.add_wall(grain::Wall::contact(Vec3::Zero(), Vec3::UnitX()));
-  dem.add_wall(grain::Wall::outlet(Vec3(top, 0, 0), -Vec3::UnitX()));
-  dem.add_wall(grain::Wall::cylinder_outlet(Vec3::Zero(), Vec3::UnitX(), radius));
-  return dem;
+  return test::smoke::make_dem<Law>(s);
 }
 
 template <bool Contacts, bool TwoWay, bool Heat>
@@ -73,13 +46,8 @@ auto make_scene(double weight) {
   std::conditional_t<TwoWay, coupling::TwoWay<H>, coupling::OneWay<H>> scheme;
   scheme.settings.parcel_weight = weight;
   scheme.settings.kick_every = 0;
-  scene::Erosion<erosion::PowerLaw<>> e;
-  e.law.coefficient = 1.0;
-  e.sizes = erosion::Monodisperse{diameter};
-  e.injector.parcel_weight = weight;
-  e.erosion_radius = 2.0;
-  e.calibrate_at_height = 4.0;
-  auto sc = scene::PlumeSurface(make_gas(), make_dem<Law>(), scheme, e);
+  auto sc = scene::PlumeSurface(make_gas(), make_dem<Law>(), scheme,
+                                test::smoke::erosion_setup(weight, erosion::InjectorSettings{}.seed));
   sc.run_plume({.max_steps = 150, .sample_steps = 60, .batch_steps = 20});
   sc.run_grains({.max_time = 0.01, .sample_time = 1e-3, .sample_every = 5, .batch_samples = 5});
   return sc;

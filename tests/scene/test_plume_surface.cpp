@@ -17,66 +17,21 @@
 #include <regolith/scene.hpp>
 
 #include "regolith_test.hpp"
+#include "smoke_plume_surface.hpp"
 
 using namespace regolith;
 
 namespace {
 
-constexpr double top = 2.0, radius = 3.0, cell = 0.2, exit_height = 1.6, exit_radius = 0.4;
-constexpr double diameter = 0.5e-3, weight = 500.0;
+constexpr double cell = 0.2, weight = 500.0;  // 20 cm cells, parcels of 500 real grains
+using test::smoke::diameter;
 
-auto make_gas(std::uint64_t seed = 7) {
-  const gas::Mixture h2o(gas::species("H2O"));
-  const double m = h2o[0].mass;
-  const gas::AxisymmetricGrid grid(0.0, top, radius, {static_cast<int>(top / cell), static_cast<int>(radius / cell)},
-                                   true, 0.5 * exit_radius / radius);
-  const gas::DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
-                               {gas::InflowState{1.03e-3 / m, 553.0, Vec3(-2779.0, 0, 0)}}, m);
-  const double dt = 2e-5, emitted = 150.0;
-  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / radius, 0.5 * exit_radius / radius);
-  const double fn = nozzle.number_rate() * dt / (emitted * w_nozzle);
-  const int rings = static_cast<int>(radius / cell);
-  gas::Dsmc sim(grid, h2o, gas::Vhs(h2o), gas::LarsenBorgnakke(h2o), gas::DsmcSettings{dt, fn, seed, 10.0}, nozzle,
-                gas::BoxWalls(grid, gas::Diffuse{})
-                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), rings)
-                    .vacuum(0, gas::Side::upper)
-                    .vacuum(1, gas::Side::upper));
-  sim.reset_sigma_g_max(553.0);
-  return sim;
-}
-
-auto make_dem() {
-  grain::DemSettings s;
-  s.time_step = grain::plume_surface_time_step(diameter);  // Table III's rule
-  s.domain.lo = Vec3(0.0, -radius, -radius);
-  s.domain.hi = Vec3(top, radius, radius);
-  grain::Dem<grain::LinearSpringDashpot, grain::VelocityVerlet, grain::Gravity> dem(
-      {grain::Material::lunar_regolith()}, s, grain::LinearSpringDashpot{}, grain::VelocityVerlet{},
-      grain::Gravity{Vec3(-lunar::surface_gravity_dem, 0, 0)});
-  dem.add_wall(grain::Wall::contact(Vec3::Zero(), Vec3::UnitX(), 0, "ground"));
-  dem.add_wall(grain::Wall::outlet(Vec3(top, 0, 0), -Vec3::UnitX(), "top"));
-  dem.add_wall(grain::Wall::cylinder_outlet(Vec3::Zero(), Vec3::UnitX(), radius, "side"));
-  return dem;
-}
+auto make_gas(std::uint64_t seed = 7) { return test::smoke::make_gas(cell, 150.0, seed); }
+auto make_dem() { return test::smoke::make_dem(); }
 
 using Law = erosion::PowerLaw<>;
 
-erosion::InjectorSettings injector() {
-  erosion::InjectorSettings i;
-  i.parcel_weight = weight;
-  i.seed = 11;
-  return i;
-}
-
-scene::Erosion<Law> erosion_setup() {
-  scene::Erosion<Law> e;
-  e.law.coefficient = 1.0;  // replaced by the calibration
-  e.sizes = erosion::Monodisperse{diameter};
-  e.injector = injector();
-  e.erosion_radius = 2.0;
-  e.calibrate_at_height = 4.0;
-  return e;
-}
+scene::Erosion<Law> erosion_setup() { return test::smoke::erosion_setup(weight, 11); }
 
 template <class Scheme>
 auto make_scene(Scheme scheme) {
