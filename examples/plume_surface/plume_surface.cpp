@@ -19,7 +19,8 @@
 //                      [--save-plume FILE | --resume-plume FILE]
 //                      [--grid uniform|graded] [--fine 0.0125] [--coarse 0.1] [--growth 1.1]
 // --grid graded: the gas on a GradedAxisymmetricGrid (fine cells at the ground, the exit plane,
-// the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes).
+// the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes), with
+// the default effects only (two-way, contacts on, heat on; other flags are refused).
 // --quick: a small plume and short stages (seconds; the test suite runs it).
 // Writes <out>_stage3.vtk (stage-2 gas, stage-3 grains) and <out>_stage5.vtk (the last gas
 // field, stage-5 grains) in the meridian plane,
@@ -118,6 +119,16 @@ Options parse(int argc, char** argv) {
       o.growth = require_in_range("--growth", std::atof(v.c_str()), 1.0, 2.0);
     else
       throw invalid_argument("plume_surface: unknown option '" + k + "'");
+  }
+  // The graded grid runs the default effects only (one instantiation instead of eight: the
+  // example's compile time); the effect studies use the uniform grid.
+  if (o.graded) {
+    const std::string only =
+        " with --grid graded: the graded grid supports only the default effects (--coupling two-way, --contacts on,"
+        " --heat on); use --grid uniform for the others";
+    if (!o.two_way) throw invalid_argument("plume_surface: --coupling one-way" + only);
+    if (!o.contacts) throw invalid_argument("plume_surface: --contacts off" + only);
+    if (!o.heat) throw invalid_argument("plume_surface: --heat off" + only);
   }
   return o;
 }
@@ -241,7 +252,7 @@ int main(int argc, char** argv) try {
   auto radial = gas::graded_edges(
       0.0, cs.radius,
       {.fine_size = o.fine, .coarse_size = o.coarse, .refine_at = {0.0, exit_radius}, .growth = o.growth});
-  return dispatch(
+  return run<gas::GradedAxisymmetricGrid, true, true, true>(
       o, cs,
       gas::GradedAxisymmetricGrid(std::move(axial), std::move(radial), gas::GradedAxisymmetricGrid::Weighting::volume));
 } catch (const regolith::invalid_argument& e) {
