@@ -434,6 +434,12 @@ class PlumeSurface {
       gas::near_field_quantities(gas_, s.near_field_radius, probes, q);
       return std::span<const double>(q);
     };
+    // The transient samples nothing: stage 4 would otherwise keep accumulating into stage 2's
+    // samplers (the field and loads of stage 2 are already copied out) only for start_sampling
+    // to discard the sums. Sampling neither draws random numbers nor moves molecules, so the
+    // trajectories are unchanged.
+    gas_.stop_sampling();
+    gas_.stop_surface_sampling();
     Progress progress(static_cast<double>(s.max_steps + s.sample_steps), "stage " + std::to_string(r.stage), "steps");
     long long k = 0;
     for (; k < s.max_steps && !detector.steady(); ++k) {
