@@ -19,7 +19,8 @@
 //                      [--save-plume FILE | --resume-plume FILE]
 //                      [--grid uniform|graded] [--fine 0.0125] [--coarse 0.1] [--growth 1.1]
 // --grid graded: the gas on a GradedAxisymmetricGrid (fine cells at the ground, the exit plane,
-// the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes).
+// the axis and the lip; docs/accuracy-cost.md, "Gas dials", measures what it changes), with
+// contacts and heat on (other flags are refused); either coupling.
 // --rotation off: grains never rotate, as the reference assumes (its section II I, assumption 4);
 // a grain sliding on the ground then slows at mu g instead of rolling on at 5/7 of its speed.
 // --quick: a small plume and short stages (seconds; the test suite runs it).
@@ -122,6 +123,15 @@ Options parse(int argc, char** argv) {
       o.growth = require_in_range("--growth", std::atof(v.c_str()), 1.0, 2.0);
     else
       throw invalid_argument("plume_surface: unknown option '" + k + "'");
+  }
+  // The graded grid runs with contacts and heat on, one- or two-way (two instantiations instead
+  // of eight: the example's compile time); the other effect studies use the uniform grid.
+  if (o.graded) {
+    const std::string only =
+        " with --grid graded: the graded grid supports contacts on and heat on only (either coupling); use --grid "
+        "uniform for the others";
+    if (!o.contacts) throw invalid_argument("plume_surface: --contacts off" + only);
+    if (!o.heat) throw invalid_argument("plume_surface: --heat off" + only);
   }
   return o;
 }
@@ -248,9 +258,9 @@ int main(int argc, char** argv) try {
   auto radial = gas::graded_edges(
       0.0, cs.radius,
       {.fine_size = o.fine, .coarse_size = o.coarse, .refine_at = {0.0, exit_radius}, .growth = o.growth});
-  return dispatch(
-      o, cs,
-      gas::GradedAxisymmetricGrid(std::move(axial), std::move(radial), gas::GradedAxisymmetricGrid::Weighting::volume));
+  gas::GradedAxisymmetricGrid grid(std::move(axial), std::move(radial), gas::GradedAxisymmetricGrid::Weighting::volume);
+  if (o.two_way) return run<gas::GradedAxisymmetricGrid, true, true, true>(o, cs, grid);
+  return run<gas::GradedAxisymmetricGrid, false, true, true>(o, cs, grid);
 } catch (const regolith::invalid_argument& e) {
   std::fprintf(stderr, "%s\n", e.what());
   return 2;
