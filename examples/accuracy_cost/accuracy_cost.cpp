@@ -798,8 +798,6 @@ void gas_dials(const Options& o) {
 // Not written yet: the coupling family (closed forms vs tables, sub-cycles, frozen vs live
 // gas, parcel weight) adds its own function here and a line in main. The ejecta study is
 // `ejecta_environment --accuracy-cost`.
-void not_yet(const char* family) { std::printf("== %s dials: not written yet ==\n", family); }
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -830,7 +828,12 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::function<void(const Options&)>>> families = {
       {"grain", grain_dials},
       {"gas", gas_dials},
-      {"coupling", [](const Options&) { not_yet("coupling"); }},
+      {"coupling",
+       [](const Options&) {
+         std::printf(
+             "== coupling dials: measured by examples/gas_grain_relaxation and benchmarks/bench_scene_stages "
+             "(docs/accuracy-cost.md, \"Coupling dials\" and \"Scene\") ==\n");
+       }},
   };
   bool ran = false;
   for (const auto& [name, run] : families)
