@@ -45,6 +45,16 @@ Rebound impact(const Material& mat, double radius, const Vec3& v0, const Vec3& w
   REQUIRE(touched);
   return {sim.grains().velocity(0), sim.grains().angular_velocity(0)};
 }
+// A rough plane z = 0 under gravity g, stepped at 1/100 of the contact time of a grain of mass m.
+Dem<LinearSpringDashpot, VelocityVerlet, Gravity> rough_plane(const Material& mat, double m, double g) {
+  DemSettings s;
+  s.time_step = std::numbers::pi * std::sqrt(m / mat.normal_stiffness) / 100.0;
+  s.domain = {Vec3(-1, -1, -1), Vec3(1, 1, 1)};
+  s.skin = 1e-4;
+  Dem<LinearSpringDashpot, VelocityVerlet, Gravity> sim({mat}, s, {}, {}, Gravity{Vec3(0, 0, -g)});
+  sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
+  return sim;
+}
 }  // namespace
 
 TEST_CASE("Oblique impacts follow the sliding and sticking regimes of impulse theory") {
@@ -100,12 +110,7 @@ TEST_CASE("A sphere launched sliding on a rough plane rolls at 5/7 of its speed 
   mat.friction = 0.2;
   const double radius = 0.5e-3, v0 = 0.1, g = lunar::surface_gravity_dem;
   const double m = sphere_mass(2.0 * radius, mat.density);
-  DemSettings s;
-  s.time_step = std::numbers::pi * std::sqrt(m / mat.normal_stiffness) / 100.0;
-  s.domain = {Vec3(-1, -1, -1), Vec3(1, 1, 1)};
-  s.skin = 1e-4;
-  Dem<LinearSpringDashpot, VelocityVerlet, Gravity> sim({mat}, s, {}, {}, Gravity{Vec3(0, 0, -g)});
-  sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
+  auto sim = rough_plane(mat, m, g);
   // start at the static overlap m g / k_n so the sphere stays in contact
   sim.insert(
       {.position = Vec3(0, 0, radius - m * g / mat.normal_stiffness), .velocity = Vec3(v0, 0, 0), .radius = radius});
@@ -137,12 +142,7 @@ TEST_CASE("A sphere that does not rotate slides to rest at the Coulomb decelerat
   mat.friction = 0.2;
   const double radius = 0.5e-3, v0 = 0.1, g = lunar::surface_gravity_dem;
   const double m = sphere_mass(2.0 * radius, mat.density);
-  DemSettings s;
-  s.time_step = std::numbers::pi * std::sqrt(m / mat.normal_stiffness) / 100.0;
-  s.domain = {Vec3(-1, -1, -1), Vec3(1, 1, 1)};
-  s.skin = 1e-4;
-  Dem<LinearSpringDashpot, VelocityVerlet, Gravity> sim({mat}, s, {}, {}, Gravity{Vec3(0, 0, -g)});
-  sim.add_wall(Wall::contact(Vec3::Zero(), Vec3::UnitZ()));
+  auto sim = rough_plane(mat, m, g);
   sim.insert({.position = Vec3(0, 0, radius - m * g / mat.normal_stiffness),
               .velocity = Vec3(v0, 0, 0),
               .radius = radius,
