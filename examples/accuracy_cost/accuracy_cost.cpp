@@ -60,6 +60,7 @@ namespace {
 
 struct Options {
   bool quick = false;
+  bool one_thread = false;  // --one-thread: skip the 2-thread timing runs (the cache fills them later)
   std::string only = "all";
   std::string out = ".";
   std::string gas_dial = "all";  // --dial: one gas dial only
@@ -451,6 +452,7 @@ std::vector<double> gas_flatten(const GasRun& g) {
                         r.peak_pressure.value,     r.peak_pressure.error,     r.peak_pressure_r,
                         r.peak_shear.value,        r.peak_shear.error,        r.peak_shear_r};
   for (const auto& q : r.q10) v.insert(v.end(), {q.value, q.error});
+  for (const auto& q : r.q_profile) v.insert(v.end(), {q.value, q.error});
   v.insert(v.end(), {r.steady ? 1.0 : 0.0, static_cast<double>(r.steady_step), static_cast<double>(r.steps), r.dt,
                      r.weight, r.molecules, r.particle_steps, r.wall, static_cast<double>(r.cells),
                      static_cast<double>(r.equilibrium_cells), g.wall1, g.cpu1, g.wall2});
@@ -474,6 +476,7 @@ GasRun gas_unflatten(const std::vector<double>& v) {
   r.peak_shear = est();
   r.peak_shear_r = v[k++];
   for (auto& q : r.q10) q = est();
+  for (auto& q : r.q_profile) q = est();
   r.steady = v[k++] != 0.0;
   r.steady_step = static_cast<long long>(v[k++]);
   r.steps = static_cast<long long>(v[k++]);
@@ -560,6 +563,12 @@ GasRun gas_run(const Options& o, const plume_case::Setting& s, bool two_threads 
   return g;
 }
 
+std::string g_str(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 // The stagnation (Pitot) pressure of the unexpanded exit state behind a normal shock
 // (Rayleigh's formula, gamma = 4/3 for H2O with three rotational degrees of freedom): an
 // upper bound of the surface pressure, the expansion only lowers it (7.5 kPa).
@@ -586,9 +595,12 @@ void gas_dial(const Options& o, const std::string& name, const std::string& titl
               const std::string& reference_name, int two_thread_index = -1) {
   std::printf("-- gas dial %s (reference: %s) --\n", name.c_str(), reference_name.c_str());
   std::vector<GasRun> runs;
+  // Every setting, the reference included, is timed at 2 threads too unless --quick or
+  // --one-thread (two_thread_index: the one setting the threads dial times regardless).
+  const bool all_two = time_two_threads && !o.one_thread;
   for (std::size_t i = 0; i < settings.size(); ++i)
-    runs.push_back(gas_run(o, settings[i].s, static_cast<int>(i) == two_thread_index && time_two_threads));
-  const GasRun ref = gas_run(o, reference);
+    runs.push_back(gas_run(o, settings[i].s, all_two || (static_cast<int>(i) == two_thread_index && time_two_threads)));
+  const GasRun ref = gas_run(o, reference, all_two);
   const double pitot = exit_pitot_pressure();
   struct Quantity {
     std::string name;
@@ -649,6 +661,37 @@ void gas_dial(const Options& o, const std::string& name, const std::string& titl
     std::printf("  reference (%s):\n", reference_name.c_str());
     write(std::numeric_limits<double>::quiet_NaN(), ref);
   }
+  // The wall jet at r = 1 m: q against the height for every setting and the reference.
+  {
+    std::vector<std::string> head{"height_m"};
+    for (std::size_t i = 0; i <= settings.size(); ++i) {
+      const std::string tag = i < settings.size() ? g_str(settings[i].dial_value) : std::string("reference");
+      head.insert(head.end(), {"q_pa_" + tag, "q_sigma_pa_" + tag});
+    }
+    io::CsvWriter csv(path(o, "accuracy_cost_gas_" + name + "_profile_r1.csv"), head);
+    for (std::size_t k = 0; k < plume_case::profile_heights.size(); ++k) {
+      std::vector<double> row{plume_case::profile_heights[k]};
+      for (std::size_t i = 0; i <= settings.size(); ++i) {
+        const auto& e = (i < settings.size() ? runs[i] : ref).r.q_profile[k];
+        row.insert(row.end(), {e.value, e.error});
+      }
+      csv.row(row);
+    }
+  }
+  {
+    const std::string stem = "accuracy_cost_gas_" + name + "_profile_r1";
+    std::string script = "set terminal pngcairo size 800,520\nset output '" + path(o, stem + ".png") +
+                         "'\nset datafile separator ','\nset key top right\nset grid\nset xlabel 'height above "
+                         "the ground [m]'\nset ylabel 'dynamic pressure at r = 1 m [Pa]'\nset title 'gas: " +
+                         title + ": the wall jet at r = 1 m'\nplot ";
+    for (std::size_t i = 0; i <= settings.size(); ++i) {
+      const std::string tag = i < settings.size() ? g_str(settings[i].dial_value) : reference_name;
+      script += std::string(i ? ", " : "") + "'" + path(o, stem + ".csv") + "' using 1:" + std::to_string(2 + 2 * i) +
+                " with linespoints pt 7 title '" + tag + "'";
+    }
+    script += "\n";
+    (void)io::run_gnuplot(path(o, stem + ".gp"), script);
+  }
   // Columns: dial 1, then 4 per quantity (value, sigma, err, err sigma): err of quantity k at 4 + 4 k.
   const int cpu_column = 1 + 4 * static_cast<int>(quantities.size()) + 10;
   plot_dial(o, "accuracy_cost_gas_" + name, "gas: " + title + " (error vs " + reference_name + ")",
@@ -659,12 +702,6 @@ void gas_dial(const Options& o, const std::string& name, const std::string& titl
              {4 + 4 * 6, "q 10 cm up, r = 5 m"},
              {4 + 4 * 7, "q 10 cm up, r = 10 m"}},
             cpu_column, "CPU time, 1 thread [s]");
-}
-
-std::string g_str(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
 }
 
 void gas_dials(const Options& o) {
@@ -722,10 +759,13 @@ void gas_dials(const Options& o) {
     gas_dial(o, "graded_lean", "graded grid at 625 molecules per step (fine size)",
              {{0.5 * h, at(0.5 * h)}, {0.25 * h, at(0.25 * h)}}, at(0.125 * h), "graded 1.25 cm");
   }
+  // Below 1.25 cm (run on its own, --dial graded_finest: the reference alone costs ~an hour of
+  // one core): 1.25, 0.625 and 0.3125 cm against 0.156 cm, dt halving with each.
   if (o.gas_dial == "graded_finest") {
     auto at = [&](double fine) { return from_lean([&](auto& s) { s.graded = true, s.fine = fine, s.coarse = h; }); };
-    gas_dial(o, "graded_finest", "graded grid at 625 molecules per step (fine size)", {{0.125 * h, at(0.125 * h)}},
-             at(0.0625 * h), "graded 0.625 cm");
+    gas_dial(o, "graded_finest", "graded grid at 625 molecules per step (fine size)",
+             {{0.125 * h, at(0.125 * h)}, {0.0625 * h, at(0.0625 * h)}, {0.03125 * h, at(0.03125 * h)}},
+             at(0.015625 * h), "graded 0.156 cm");
   }
   // The coarse size of the graded 1.25 cm grid (10 cm, and 5 cm: the jet core between the lip
   // and the axis, where the expansion fan crosses, at half the size).
@@ -811,11 +851,13 @@ int main(int argc, char** argv) {
       o.only = argv[++i];
     else if (a == "--out" && i + 1 < argc)
       o.out = argv[++i];
+    else if (a == "--one-thread")
+      o.one_thread = true;
     else if (a == "--dial" && i + 1 < argc)
       o.gas_dial = argv[++i];
     else {
       std::fprintf(stderr,
-                   "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR]\n"
+                   "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--one-thread]\n"
                    "                     [--dial "
                    "cells|graded|fn|graded_lean|graded_finest|graded_core|graded_where|graded_dt|seed|dt|limit|"
                    "weighting|vss|threads|all]"

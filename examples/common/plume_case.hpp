@@ -17,7 +17,9 @@
 // with their radii; the dynamic pressure 10 cm above the ground at r = 1, 5 and 10 m
 // (probe.hpp's bilinear interpolation of the time averages; its error the same interpolation
 // of the cells' batch-means errors, an upper bound for correlated cells); the step at which
-// the SteadyStateDetector declared the near field steady; the wall time.
+// the SteadyStateDetector declared the near field steady; the wall time. And the profile of the
+// dynamic pressure above the ground at r = 1 m (q_profile at profile_heights, the same
+// interpolation): the wall jet's thickness, which the ground cells set (docs/accuracy-cost.md).
 #pragma once
 
 #include <algorithm>
@@ -67,11 +69,17 @@ struct Estimate {
   double error = std::numeric_limits<double>::quiet_NaN();
 };
 
+inline constexpr std::array<double, 3> q10_radii{1.0, 5.0, 10.0};
+/// Heights of the wall-jet profile at r = 1 m [m].
+inline constexpr std::array<double, 14> profile_heights{0.005, 0.01, 0.02, 0.03, 0.05, 0.075, 0.1,
+                                                        0.15,  0.2,  0.25, 0.3,  0.4,  0.5,   0.6};
+
 struct PlumeResult {
-  Estimate standoff_steepest, standoff_95, standoff_50;  ///< shock height above the ground [m]
-  Estimate peak_pressure, peak_shear;                    ///< [Pa]
-  double peak_pressure_r = 0, peak_shear_r = 0;          ///< ring centres [m]
-  std::array<Estimate, 3> q10;                           ///< dynamic pressure 10 cm up at r = 1, 5, 10 m [Pa]
+  Estimate standoff_steepest, standoff_95, standoff_50;    ///< shock height above the ground [m]
+  Estimate peak_pressure, peak_shear;                      ///< [Pa]
+  double peak_pressure_r = 0, peak_shear_r = 0;            ///< ring centres [m]
+  std::array<Estimate, 3> q10;                             ///< dynamic pressure 10 cm up at r = 1, 5, 10 m [Pa]
+  std::array<Estimate, profile_heights.size()> q_profile;  ///< dynamic pressure at r = 1 m, profile_heights [Pa]
   bool steady = false;
   long long steady_step = -1;  ///< steps until the detector passed (-1: the transient ran out)
   long long steps = 0;         ///< all steps run
@@ -79,8 +87,6 @@ struct PlumeResult {
   int cells = 0;
   long long equilibrium_cells = 0;  ///< in the last step
 };
-
-inline constexpr std::array<double, 3> q10_radii{1.0, 5.0, 10.0};
 
 namespace detail {
 
@@ -182,6 +188,10 @@ PlumeResult run(const Setting& s, const Grid& grid) {
       const Vec3 p(0.1, q10_radii[k], 0.0);
       out.q10[k] = {probe(sim.grid(), q, p).value(), probe(sim.grid(), q_err, p).value()};
     }
+  for (std::size_t k = 0; k < profile_heights.size(); ++k) {
+    const Vec3 p(profile_heights[k], 1.0, 0.0);
+    out.q_profile[k] = {probe(sim.grid(), q, p).value(), probe(sim.grid(), q_err, p).value()};
+  }
 
   // The shock on the axis (the first ring of cells).
   for (int i = 0; i < nx; ++i) {

@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <regolith/gas.hpp>
 #include <regolith/io.hpp>
 #include <span>
@@ -303,8 +304,14 @@ int run(const Options& opt, const Grid& grid) {
   // time-averaged dynamic pressure between cell centres at 10 cm above it (probe.hpp).
   const SurfaceSampler& surface = sim.surface_sampler();
   double peak_q10 = 0, peak_q10_r = 0, peak_p = 0;
+  SurfaceFields at_peak_p{}, at_peak_shear{};
+  double peak_p_r = 0, peak_shear_r = 0;
+  std::vector<double> dynamic_pressure(f.size()), dynamic_pressure_err(f.size());
+  for (std::uint32_t c = 0; c < sim.cell_count(); ++c) {
+    const double err = sampler.standard_error(c).dynamic_pressure;
+    dynamic_pressure_err[c] = std::isfinite(err) ? err : 0.0;
+  }
   {
-    std::vector<double> dynamic_pressure(f.size());
     for (std::size_t c = 0; c < f.size(); ++c) dynamic_pressure[c] = f[c].dynamic_pressure;
     io::CsvWriter csv(opt.out + "_surface.csv", {"r_m", "pressure_pa", "pressure_err", "shear_pa", "shear_err",
                                                  "heat_flux_w_m2", "heat_flux_err", "dynamic_pressure_10cm_pa"});
@@ -313,7 +320,8 @@ int run(const Options& opt, const Grid& grid) {
       const double r = surface.element(e).centre[1];
       const double q10 = probe_above(sim.grid(), dynamic_pressure, surface.element(e), 0.1).value();
       if (q10 > peak_q10) peak_q10 = q10, peak_q10_r = r;
-      peak_p = std::max(peak_p, s.pressure);
+      if (s.pressure > peak_p) peak_p = s.pressure, at_peak_p = s, peak_p_r = r;
+      if (std::abs(s.shear_stress) > std::abs(at_peak_shear.shear_stress)) at_peak_shear = s, peak_shear_r = r;
       csv.row(
           {r, s.pressure, s.pressure_error, s.shear_stress, s.shear_stress_error, s.heat_flux, s.heat_flux_error, q10});
     }
@@ -437,6 +445,56 @@ int run(const Options& opt, const Grid& grid) {
   std::printf("peak surface pressure %.1f Pa; dynamic pressure 10 cm above the surface peaks at r = %.2f m (%.1f Pa)\n",
               peak_p, peak_q10_r, peak_q10);
   std::printf("dynamic pressure 3.5 m below the exit peaks at r = %.2f m (%.1f Pa)\n", peak_q35_r, peak_q35);
+
+  // ---- where this run is not converged ----
+  // In time: the detector's verdict above. In samples: the batch-means errors of the loads. In
+  // cells: docs/accuracy-cost.md ("Gas dials") found that the loads near the ground keep moving as
+  // the ground cells shrink: cells far wider than the mean free path act as a numerical
+  // viscosity that thickens the wall jet's inner layer, and 10 cm up sits near the jet's peak.
+  // So the table gives, at each radius, the first cell's height against the local mean free
+  // path, and the wall jet (the first maximum of q above the ground: its height, and the number
+  // of cells below it). A load read where the ground cell is wider than lambda is not
+  // grid-converged, whatever its error bar.
+  std::printf("convergence (docs/accuracy-cost.md, \"Gas dials\"):\n");
+  std::printf("  peak surface pressure %.0f +- %.0f Pa at r = %.2f m; peak shear %.0f +- %.0f Pa at r = %.2f m\n",
+              peak_p, at_peak_p.pressure_error, peak_p_r, std::abs(at_peak_shear.shear_stress),
+              at_peak_shear.shear_stress_error, peak_shear_r);
+  std::printf("  %5s %13s %11s %11s %12s %11s  %s\n", "r [m]", "q 10 cm [Pa]", "ground cell", "cell/lambda",
+              "jet peak at", "cells below", "status");
+  const double first_cell = x_edges[1] - x_edges[0];
+  int not_converged = 0;
+  for (double r : {1.0, 2.0, 5.0, 10.0}) {
+    if (r >= opt.radius) continue;
+    const int j =
+        graded ? grid.radial_index(grid.cell_of(0.0, r, 0.0)) : std::min(nr - 1, static_cast<int>(r / opt.cell));
+    const Vec3 p(0.1, r, 0.0);
+    const double q10 = probe(sim.grid(), dynamic_pressure, p).value_or(0.0);
+    const double q10_err = probe(sim.grid(), dynamic_pressure_err, p).value_or(0.0);
+    const CellFields& c0 = at(0, j);
+    const double lambda = c0.number_density > 0 && c0.t_tr > 0 ? vhs_mean_free_path(gas[0], c0.number_density, c0.t_tr)
+                                                               : std::numeric_limits<double>::infinity();
+    // The wall jet's peak: climb from the ground, keeping the largest q, until q has fallen
+    // below half of it (past the peak) or 1 m is reached.
+    int peak = 0;
+    auto q_at = [&](int i) { return std::isfinite(at(i, j).dynamic_pressure) ? at(i, j).dynamic_pressure : 0.0; };
+    for (int i = 0; i < nx && xs[i] < 1.0; ++i) {
+      if (q_at(i) > q_at(peak)) peak = i;
+      if (q_at(i) < 0.5 * q_at(peak)) break;
+    }
+    std::string status;
+    const auto flag = [&](const char* what) { status += (status.empty() ? "" : ", ") + std::string(what); };
+    if (first_cell > lambda) flag("ground cell > lambda");
+    if (q10_err > 0.05 * q10) flag("noisy (sigma > 5 %)");
+    if (!detector.steady()) flag("not steady");
+    if (!status.empty()) ++not_converged;
+    std::printf("  %5.1f %7.1f+-%-5.1f %9.4f m %11.0f %10.3f m %11d  %s\n", r, q10, q10_err, first_cell,
+                first_cell / lambda, xs[peak], peak, status.empty() ? "converged" : status.c_str());
+  }
+  if (not_converged > 0)
+    std::printf(
+        "  not converged at %d of these radii. Ground cells wider than lambda: the loads near the ground still move "
+        "as they shrink (docs/accuracy-cost.md, graded_finest)\n",
+        not_converged);
   std::printf("wrote %s_fields.vtk, %s_fields.csv, %s_surface.csv, %s_history.csv", o.c_str(), o.c_str(), o.c_str(),
               o.c_str());
   for (const auto& w : written) std::printf(", %s", w.c_str());
