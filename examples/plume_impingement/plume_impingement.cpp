@@ -451,6 +451,9 @@ int run(const Options& opt, const Grid& grid) {
   // cells: docs/accuracy-cost.md ("Gas dials") found that the loads near the ground keep moving as
   // the ground cells shrink: cells far wider than the mean free path act as a numerical
   // viscosity that thickens the wall jet's inner layer, and 10 cm up sits near the jet's peak.
+  // (A cell in equilibrium hands each molecule that leaves it the cell's mean velocity: the
+  // shear across a face is rho c_bar / 4 times the velocity jump, a viscosity rho c_bar h / 4,
+  // against the gas's ~rho c_bar lambda / 2.)
   // So the table gives, at each radius, the first cell's height against the local mean free
   // path, and the wall jet (the first maximum of q above the ground: its height, and the number
   // of cells below it). A load read where the ground cell is wider than lambda is not
@@ -492,8 +495,9 @@ int run(const Options& opt, const Grid& grid) {
   }
   if (not_converged > 0)
     std::printf(
-        "  not converged at %d of these radii. Ground cells wider than lambda: the loads near the ground still move "
-        "as they shrink (docs/accuracy-cost.md, graded_finest)\n",
+        "  not converged at %d of these radii. A collision-dominated cell h wide passes momentum between its "
+        "neighbours like a gas ~h / (2 lambda) times as viscous: the loads near the ground still move as the ground "
+        "cells shrink (docs/accuracy-cost.md, \"The wall jet\")\n",
         not_converged);
   std::printf("wrote %s_fields.vtk, %s_fields.csv, %s_surface.csv, %s_history.csv", o.c_str(), o.c_str(), o.c_str(),
               o.c_str());
