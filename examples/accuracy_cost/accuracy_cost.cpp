@@ -767,6 +767,19 @@ void gas_dials(const Options& o) {
              {{0.125 * h, at(0.125 * h)}, {0.0625 * h, at(0.0625 * h)}, {0.03125 * h, at(0.03125 * h)}},
              at(0.015625 * h), "graded 0.156 cm");
   }
+  // Was the shock's rise on the two finest grids their cells or their dt? The 0.625 cm grid at
+  // the 0.156 cm grid's automatic dt (4x smaller), F_N fixed (run on its own, --dial
+  // graded_finest_dt: ~10 min of one core).
+  if (o.gas_dial == "graded_finest_dt") {
+    auto at = [&](double fine, double dt_factor) {
+      return from_lean([&](auto& s) {
+        s.graded = true, s.fine = fine, s.coarse = h, s.emitted = dt_factor * lean.emitted;
+        if (dt_factor != 1.0) s.time_step = dt_factor * plume_case::automatic_time_step(fine);
+      });
+    };
+    gas_dial(o, "graded_finest_dt", "graded 0.625 cm grid: its own dt against a 4x smaller one (F_N fixed)",
+             {{plume_case::automatic_time_step(0.0625 * h), at(0.0625 * h, 1.0)}}, at(0.0625 * h, 0.25), "dt / 4");
+  }
   // The coarse size of the graded 1.25 cm grid (10 cm, and 5 cm: the jet core between the lip
   // and the axis, where the expansion fan crosses, at half the size).
   if (wants("graded_core") && !o.quick) {
@@ -856,12 +869,13 @@ int main(int argc, char** argv) {
     else if (a == "--dial" && i + 1 < argc)
       o.gas_dial = argv[++i];
     else {
-      std::fprintf(stderr,
-                   "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--one-thread]\n"
-                   "                     [--dial "
-                   "cells|graded|fn|graded_lean|graded_finest|graded_core|graded_where|graded_dt|seed|dt|limit|"
-                   "weighting|vss|threads|all]"
-                   " (gas)\n");
+      std::fprintf(
+          stderr,
+          "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--one-thread]\n"
+          "                     [--dial "
+          "cells|graded|fn|graded_lean|graded_finest|graded_finest_dt|graded_core|graded_where|graded_dt|seed|dt|limit|"
+          "weighting|vss|threads|all]"
+          " (gas)\n");
       return 2;
     }
   }

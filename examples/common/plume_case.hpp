@@ -88,6 +88,13 @@ struct PlumeResult {
   long long equilibrium_cells = 0;  ///< in the last step
 };
 
+/// plume_impingement's automatic time step for a smallest cell [m]: two flights of a molecule
+/// at the exit speed plus three most probable thermal speeds, at most 2e-5 s.
+inline double automatic_time_step(double smallest_cell) {
+  const double m = regolith::gas::species("H2O").mass, kb = regolith::constants::boltzmann;
+  return std::min(2e-5, 2.0 * smallest_cell / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m)));
+}
+
 namespace detail {
 
 template <class Grid, class Collisions>
@@ -96,7 +103,7 @@ PlumeResult run(const Setting& s, const Grid& grid) {
   using namespace regolith::gas;
   constexpr bool graded = std::is_same_v<Grid, GradedAxisymmetricGrid>;
   const Mixture gas(species("H2O"));
-  const double m = gas[0].mass, kb = constants::boltzmann;
+  const double m = gas[0].mass;
   const double n_exit = exit_density / m;
   const int nx = grid.cells()[0];
   const double smallest = s.graded ? s.fine : s.cell;
@@ -104,8 +111,7 @@ PlumeResult run(const Setting& s, const Grid& grid) {
 
   const DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
                           {InflowState{n_exit, exit_temperature, Vec3(-exit_speed, 0, 0)}}, m);
-  const double flights = 2.0 * smallest / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m));
-  const double dt = s.time_step > 0 ? s.time_step : std::min(2e-5, flights);
+  const double dt = s.time_step > 0 ? s.time_step : automatic_time_step(smallest);
   double weight;
   if constexpr (graded)
     weight = nozzle.number_rate() * dt * grid.mean_inverse_weight(exit_height - 1e-9, exit_radius) / s.emitted;
