@@ -26,6 +26,8 @@
 
 using namespace regolith;
 using namespace regolith::gas;
+using regolith::test::covariance_of_means;
+using regolith::test::mean;
 
 namespace {
 const double kb = constants::boltzmann;
@@ -44,18 +46,6 @@ double cell_viscosity(double rho, double sigma2, double h, double dt) {
   for (double a = 0.0; a < top; a += piece)
     sum += boost::math::quadrature::gauss_kronrod<double, 31>::integrate(integrand, a, std::min(a + piece, top));
   return rho / dt * 2.0 * sum;
-}
-
-double mean(const std::vector<double>& v) {
-  double m = 0;
-  for (const double x : v) m += x;
-  return m / static_cast<double>(v.size());
-}
-double covariance_of_means(const std::vector<double>& a, const std::vector<double>& b) {
-  const double ma = mean(a), mb = mean(b), n = static_cast<double>(a.size());
-  double c = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) c += (a[i] - ma) * (b[i] - mb);
-  return c / ((n - 1.0) * n);
 }
 
 struct CellCouette {

@@ -26,6 +26,8 @@
 
 using namespace regolith;
 using namespace regolith::gas;
+using regolith::test::covariance_of_means;
+using regolith::test::mean;
 using regolith::test::rel;
 
 namespace {
@@ -44,17 +46,6 @@ double chapman_enskog_conductivity(const Species& s, double t) {
   return 15.0 / 4.0 * kb / s.mass * chapman_enskog_viscosity(s, t);
 }
 
-double mean(const std::vector<double>& v) {
-  double m = 0;
-  for (const double x : v) m += x;
-  return m / static_cast<double>(v.size());
-}
-double covariance_of_means(const std::vector<double>& a, const std::vector<double>& b) {
-  const double ma = mean(a), mb = mean(b), n = static_cast<double>(a.size());
-  double c = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) c += (a[i] - ma) * (b[i] - mb);
-  return c / ((n - 1.0) * n);
-}
 double least_squares_slope(const std::vector<double>& x, const std::vector<double>& y) {
   const double mx = mean(x), my = mean(y);
   double sxy = 0, sxx = 0;

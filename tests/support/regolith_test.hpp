@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace regolith::test {
 
@@ -15,5 +16,21 @@ inline doctest::Approx rel(double value, double eps) { return doctest::Approx(va
 
 /// |measured / expected - 1|, for checks written as CHECK(relative_error(a, b) < tol).
 inline double relative_error(double measured, double expected) { return std::abs(measured / expected - 1.0); }
+
+/// Mean of a series of block results.
+inline double mean(const std::vector<double>& v) {
+  double m = 0;
+  for (const double x : v) m += x;
+  return m / static_cast<double>(v.size());
+}
+
+/// Covariance of the means of two series of independent blocks (the variance of the mean
+/// for a == b): sum (a - a_bar)(b - b_bar) / ((n - 1) n).
+inline double covariance_of_means(const std::vector<double>& a, const std::vector<double>& b) {
+  const double ma = mean(a), mb = mean(b), n = static_cast<double>(a.size());
+  double c = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) c += (a[i] - ma) * (b[i] - mb);
+  return c / ((n - 1.0) * n);
+}
 
 }  // namespace regolith::test
