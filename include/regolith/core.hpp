@@ -5,6 +5,7 @@
 #include "regolith/core/errors.hpp"
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/progress.hpp"
+#include "regolith/core/stage.hpp"
 #include "regolith/core/random.hpp"
 #include "regolith/core/statistics.hpp"
 #include "regolith/core/table.hpp"

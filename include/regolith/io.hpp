@@ -4,3 +4,4 @@
 #include "regolith/io/csv.hpp"
 #include "regolith/io/plot.hpp"
 #include "regolith/io/vtk.hpp"
+#include "regolith/io/vtk_xml.hpp"

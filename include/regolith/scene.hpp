@@ -6,4 +6,6 @@
 #include "regolith/core.hpp"
 #include "regolith/scene/grain_statistics.hpp"
 #include "regolith/scene/hand_off.hpp"
+#include "regolith/scene/outputs.hpp"
+#include "regolith/scene/plume_case.hpp"
 #include "regolith/scene/plume_surface.hpp"

@@ -24,23 +24,15 @@ inline constexpr double diameter = 0.5e-3;                                      
 /// The plume alone: cells of `cell` [m], ~`emitted` simulated molecules emitted per step (at the
 /// nozzle's mean radial weight), dt = 2e-5 s, equilibrium limit 10, the DSMC seed.
 inline auto make_gas(double cell, double emitted, std::uint64_t seed) {
-  const gas::Mixture h2o(gas::species("H2O"));
-  const double m = h2o[0].mass;
-  const gas::AxisymmetricGrid grid(0.0, top, radius, {static_cast<int>(top / cell), static_cast<int>(radius / cell)},
-                                   true, 0.5 * exit_radius / radius);
-  const gas::DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
-                               {gas::InflowState{1.03e-3 / m, 553.0, Vec3(-2779.0, 0, 0)}}, m);
-  const double dt = 2e-5;
-  const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / radius, 0.5 * exit_radius / radius);
-  const double fn = nozzle.number_rate() * dt / (emitted * w_nozzle);
-  const int rings = static_cast<int>(radius / cell);
-  gas::Dsmc sim(grid, h2o, gas::Vhs(h2o), gas::LarsenBorgnakke(h2o), gas::DsmcSettings{dt, fn, seed, 10.0}, nozzle,
-                gas::BoxWalls(grid, gas::Diffuse{})
-                    .wall(0, gas::Side::lower, 200.0, Vec3::Zero(), rings)
-                    .vacuum(0, gas::Side::upper)
-                    .vacuum(1, gas::Side::upper));
-  sim.reset_sigma_g_max(553.0);
-  return sim;
+  const scene::PlumeCase plume{.exit = {.radius = exit_radius},
+                               .hover = exit_height,
+                               .domain = {.height = top, .radius = radius},
+                               .uniform = {.size = cell},
+                               .ring_width = cell,
+                               .molecules_per_step = emitted,
+                               .time_step = 2e-5,
+                               .seed = seed};
+  return plume.gas();
 }
 
 /// The Dem's settings: Table III's step for the grain diameter, the box around the domain.

@@ -104,7 +104,11 @@ struct CellLayout {
 
 /// The layout of the gas examples' axisymmetric VTK files (examples/plume_impingement): the
 /// radius along VTK x (fastest), the axis along VTK y, vectors written (radial, axial, azimuthal).
-[[nodiscard]] inline CellLayout meridian_plane_layout(const gas::AxisymmetricGrid& grid) {
+/// Any grid that numbers its (x, r) cells i + nx j (gas::AxisymmetricGrid,
+/// gas::GradedAxisymmetricGrid).
+template <class Grid>
+  requires Grid::axisymmetric
+[[nodiscard]] CellLayout meridian_plane_layout(const Grid& grid) {
   const int nx = grid.cells()[0], nr = grid.cells()[1];
   CellLayout l;
   l.order.reserve(static_cast<std::size_t>(nx) * static_cast<std::size_t>(nr));

@@ -29,6 +29,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <vector>
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
@@ -190,6 +191,18 @@ class AxisymmetricGrid {
   [[nodiscard]] double x_max() const noexcept { return x1_; }
   [[nodiscard]] double r_max() const noexcept { return r_max_; }
   [[nodiscard]] double axial_spacing() const noexcept { return hx_; }
+  /// The cell edges along x (nx + 1 of them) and r (nr + 1) [m], as GradedAxisymmetricGrid
+  /// gives them, so that writers take either grid.
+  [[nodiscard]] std::vector<double> axial_edges() const {
+    std::vector<double> e(static_cast<std::size_t>(n_[0]) + 1);
+    for (std::size_t i = 0; i < e.size(); ++i) e[i] = x0_ + static_cast<double>(i) * hx_;
+    return e;
+  }
+  [[nodiscard]] std::vector<double> radial_edges() const {
+    std::vector<double> e(static_cast<std::size_t>(n_[1]) + 1);
+    for (std::size_t j = 0; j < e.size(); ++j) e[j] = static_cast<double>(j) * hr_;
+    return e;
+  }
   [[nodiscard]] double radial_spacing() const noexcept { return hr_; }
 
   /// Copies to make of a molecule that moved from a cell of weight w_from into one of

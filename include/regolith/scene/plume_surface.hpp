@@ -47,6 +47,7 @@
 
 #include "regolith/core/errors.hpp"
 #include "regolith/core/progress.hpp"
+#include "regolith/core/stage.hpp"
 #include "regolith/coupling/coupler.hpp"
 #include "regolith/coupling/grain_phase.hpp"
 #include "regolith/coupling/schemes.hpp"
@@ -118,6 +119,41 @@ struct Stages {
   GasStageSettings two_way{.max_steps = 600, .sample_steps = 300};  ///< stage 4 (TwoWay only)
   GrainStageSettings grains_again{};                                ///< stage 5
   [[nodiscard]] static Stages reference() { return {}; }
+
+  /// The plume-surface example's stages at refinement `scale` (cells / scale): the gas
+  /// stages' transient budgets grow with the cell count along the jet; the grain stages run
+  /// until the grains have crossed the domain (most skim the ground at 15-30 m/s, so the
+  /// first leave r = 36 m after ~0.7 s and the departure rate is still 28 % below the release
+  /// rate after 2.2 s: docs/plume-surface.md, "Steady state"). `steps_per_2e5` scales the gas
+  /// stages to a smaller step (the graded grid's), so that they cover the same flow time.
+  [[nodiscard]] static Stages plume_surface(double scale = 1.0, long long steps_per_2e5 = 1) {
+    require_in_range("Stages::plume_surface scale", scale, 0.25, 8.0);
+    require_count("Stages::plume_surface steps_per_2e5", steps_per_2e5, 1, 1 << 20);
+    const long long k = steps_per_2e5;
+    const int detector_batch = static_cast<int>(20 * k);
+    Stages st;
+    st.plume = {.max_steps = static_cast<long long>(1500 * scale) * k,
+                .sample_steps = 300 * k,
+                .batch_steps = 50,
+                .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0}};
+    st.two_way = {.max_steps = 400 * k,
+                  .sample_steps = 300 * k,
+                  .batch_steps = 50,
+                  .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0}};
+    st.grains = {.max_time = 5.0, .sample_time = 0.2, .min_time = 2.0, .sample_every = 25};
+    st.grains_again = {.max_time = 1.0, .sample_time = 0.2, .min_time = 0.0, .sample_every = 25};
+    if (k > 1) st.grains.interval = st.grains_again.interval = 2e-5;  // the frozen stages keep the uniform interval
+    return st;
+  }
+  /// Short stages for a small plume (seconds; the test suite runs them).
+  [[nodiscard]] static Stages quick() {
+    Stages st;
+    st.plume = {.max_steps = 250, .sample_steps = 100, .batch_steps = 25};
+    st.two_way = {.max_steps = 60, .sample_steps = 60, .batch_steps = 20};
+    st.grains = {.max_time = 0.02, .sample_time = 0.01, .sample_every = 10};
+    st.grains_again = {.max_time = 0.01, .sample_time = 0.01, .sample_every = 10};
+    return st;
+  }
 };
 
 /// How the ground erodes: the law (eqs. 23-26), the loads it reads, the sizes and the release.
@@ -509,25 +545,38 @@ class PlumeSurface {
     gas_.stop_sampling();
     gas_.stop_surface_sampling();
     Progress progress(static_cast<double>(s.max_steps + s.sample_steps), "stage " + std::to_string(r.stage), "steps");
-    long long k = 0;
-    for (; k < s.max_steps && !detector.steady(); ++k) {
-      step(*this);
-      detector.add(near_field());
-      if (k % history_every_ == 0) record(r.stage, gas_.time());
-      progress.update(static_cast<double>(k + 1));
-    }
-    r.steady = detector.steady();
-    r.transient_steps = k;
-    gas_.start_sampling(s.batch_steps);
-    gas_.start_surface_sampling(s.batch_steps);
-    for (long long j = 0; j < s.sample_steps; ++j) {
-      step(*this);
-      if ((k + j) % history_every_ == 0) record(r.stage, gas_.time());
-      progress.update(static_cast<double>(s.max_steps + j + 1));
-    }
+    struct Run {
+      PlumeSurface& sc;
+      const GasStageSettings& s;
+      const StageReport& r;
+      StepF& step;
+      gas::SteadyStateDetector& detector;
+      decltype(near_field)& probe;
+      Progress& progress;
+      long long max_transient_units() const { return s.max_steps; }
+      long long sample_units() const { return s.sample_steps; }
+      void advance() { step(sc); }
+      void watch(long long k) {
+        detector.add(probe());
+        if (k % sc.history_every_ == 0) sc.record(r.stage, sc.gas_.time());
+        progress.update(static_cast<double>(k + 1));
+      }
+      bool steady() const { return detector.steady(); }
+      void start_sampling() {
+        sc.gas_.start_sampling(s.batch_steps);
+        sc.gas_.start_surface_sampling(s.batch_steps);
+      }
+      void sample(long long k, long long j) {
+        if ((k + j) % sc.history_every_ == 0) sc.record(r.stage, sc.gas_.time());
+        progress.update(static_cast<double>(s.max_steps + j + 1));
+      }
+    } run{*this, s, r, step, detector, near_field, progress};
+    const StageRun done = run_stage(run);
+    r.steady = done.steady;
+    r.transient_steps = done.transient_units;
     progress.finish();
     r.ran = true;
-    r.steps = k + s.sample_steps;
+    r.steps = done.units;
     r.simulated_time = gas_.time() - time0;
     r.molecules = static_cast<double>(gas_.store().size());
     r.grains = dem_.grains().size();
@@ -650,7 +699,6 @@ class PlumeSurface {
     const auto sample_intervals = std::max<long long>(1, std::llround(s.sample_time / dt));
     Progress progress(static_cast<double>(max_intervals + sample_intervals), "stage " + std::to_string(stage),
                       "intervals");
-    long long k = 0;
     auto interval = [&] {
       erode_and_release(dt);
       coupler.advance(dt);
@@ -666,33 +714,53 @@ class PlumeSurface {
       balance.add(injector_ ? injector_->total_released() : 0.0, departed_mass_, released_grains, departed_grains_);
     };
     tally();
-    bool steady = false;
-    for (; k < max_intervals && !steady; ++k) {
-      interval();
-      tally();
-      if (k + 1 >= min_intervals) {
-        const double counts[2] = {w * static_cast<double>(dem_.grains().size()), grain_kinetic_energy()};
-        detector.add(counts);
+    struct Run {
+      PlumeSurface& sc;
+      int stage;
+      const gas::GasField& field;
+      const GrainStageSettings& s;
+      long long max_intervals, min_intervals, sample_intervals;
+      double w;
+      decltype(interval)& one_interval;
+      decltype(tally)& count;
+      gas::SteadyStateDetector& detector;
+      ReleaseBalance& balance;
+      std::optional<coupling::GrainPhaseSampler>& phase;
+      Progress& progress;
+      bool is_steady = false;
+      long long max_transient_units() const { return max_intervals; }
+      long long sample_units() const { return sample_intervals; }
+      void advance() { one_interval(); }
+      void watch(long long k) {
+        count();
+        if (k + 1 >= min_intervals) {
+          const double counts[2] = {w * static_cast<double>(sc.dem_.grains().size()), sc.grain_kinetic_energy()};
+          detector.add(counts);
+        }
+        is_steady = balance.balanced() && detector.steady();
+        if (k % sc.history_every_ == 0) sc.record(stage, sc.dem_.time());
+        progress.update(static_cast<double>(k + 1));
       }
-      steady = balance.balanced() && detector.steady();
-      if (k % history_every_ == 0) record(stage, dem_.time());
-      progress.update(static_cast<double>(k + 1));
-    }
-    r.steady = steady;
+      bool steady() const { return is_steady; }
+      void start_sampling() {}
+      void sample(long long k, long long j) {
+        if ((j + 1) % s.sample_every == 0) phase->sample(field, sc.dem_, w);
+        if ((k + j) % sc.history_every_ == 0) sc.record(stage, sc.dem_.time());
+        progress.update(static_cast<double>(max_intervals + j + 1));
+      }
+    } run{*this,    stage,    field,   s,     max_intervals, min_intervals, sample_intervals, w, interval, tally,
+          detector, balance, phase, progress};
+    const StageRun done = run_stage(run);
+    r.steady = done.steady;
+    // The release and departure rates over the last balance window of the transient.
     if (balance.full()) {
       r.release_rate = balance.released() / balance.duration(dt);
       r.departure_rate = balance.departed() / balance.duration(dt);
     }
-    r.transient_steps = k;
-    for (long long j = 0; j < sample_intervals; ++j) {
-      interval();
-      if ((j + 1) % s.sample_every == 0) phase->sample(field, dem_, w);
-      if ((k + j) % history_every_ == 0) record(stage, dem_.time());
-      progress.update(static_cast<double>(max_intervals + j + 1));
-    }
+    r.transient_steps = done.transient_units;
     progress.finish();
     r.ran = true;
-    r.steps = k + sample_intervals;
+    r.steps = done.units;
     r.simulated_time = static_cast<double>(r.steps) * dt;
     r.grains = dem_.grains().size();
     r.grain_kinetic_energy = grain_kinetic_energy();
