@@ -1,5 +1,5 @@
 // One coupled DSMC-DEM step (coupling/coupler.hpp) at a stage-4-like scale
-// (plume-surface-dsmc-dem.txt section II F, stage 4): an axisymmetric, radially weighted
+// (Bajpai et al. 2024 section II F, stage 4): an axisymmetric, radially weighted
 // plume-like grid (x = axis 0-5 m, r <= 4 m, 50 x 40 = 2000 cells, 10 cm cells) holding
 // ~1e5 simulated water-vapour molecules (VHS + Larsen-Borgnakke, a 300 K gas drifting at
 // 1000 m/s along the axis, diffuse walls) and 1e4 grains of 50-100 um diameter in a layer

@@ -1,6 +1,6 @@
 // Open flows: whole collisionless DSMC steps of a scaled stage-2 plume (water vapour from a
 // 1.62 m nozzle exit, 1.03e-3 kg/m^3, 553 K, 2779 m/s, 4 m above a diffuse 200 K ground;
-// plume-surface-dsmc-dem.txt II H) on an axisymmetric grid, with and without radial
+// Bajpai et al. 2024 II H) on an axisymmetric grid, with and without radial
 // weighting, and a Cartesian box between diffuse plates against the same box with specular
 // faces (the cost of the wall machinery). Rates are particle-steps per second.
 #include <benchmark/benchmark.h>

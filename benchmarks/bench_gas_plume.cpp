@@ -1,4 +1,4 @@
-// The stage-2 case (examples/plume_impingement; plume-surface-dsmc-dem.txt II H): water
+// The stage-2 case (examples/plume_impingement; Bajpai et al. 2024 II H): water
 // vapour from a 1.62 m nozzle exit (1.03e-3 kg/m^3, 553 K, 2779 m/s) 4 m above a diffuse
 // 200 K ground, axisymmetric, VHS + Larsen-Borgnakke collisions with the equilibrium limit
 // in the dense core, 10 cm cells, dt = 2e-5 s. The set-up runs the flow to a filled state

@@ -1,4 +1,4 @@
-// A whole DEM step in the reference's dilute spray (plume-surface-dsmc-dem.txt sections II H
+// A whole DEM step in the reference's dilute spray (Bajpai et al. 2024 sections II H
 // and III, Tables II-III): grains of 0.1-5 mm diameter (log-uniform), 2700 kg/m^3, LSD with
 // k_n = k_t = 8000 N/m, e = 0.8, mu = 0.2, lunar gravity, flying outward from the erosion
 // zone in a sheet at 2-15 degrees above the ground at 1-500 m/s (450 (d / 0.1 mm)^-0.56 m/s

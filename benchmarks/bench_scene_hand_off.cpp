@@ -1,5 +1,5 @@
 // The ballistic hand-off of departing grains (scene/hand_off.hpp): grains handed off per second,
-// from a spray like the reference's (plume-surface-dsmc-dem.txt: grains leave a 50 m domain at
+// from a spray like the reference's (Bajpai et al. 2024: grains leave a 50 m domain at
 // 20-450 m/s, 2-15 degrees above the horizontal), without and with the 3 m x 4 m asset 100 m away
 // (axisymmetric weighting, 32 bearing samples per window). The "Large" runs hand off 1e5 grains.
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// The stages of the plume-surface scene (scene/plume_surface.hpp; plume-surface-dsmc-dem.txt
+// The stages of the plume-surface scene (scene/plume_surface.hpp; Bajpai et al. 2024
 // section II F) and what each effect costs: a small H2O plume (exit radius 0.4 m, 1.6 m above
 // the ground, 10 cm cells, 3 m radius, ~4e4 simulated molecules), 0.5 mm grains eroded at the
 // eq. 27 rate in parcels of W = 250 (~300-600 grains aloft), Table II contacts, lunar gravity.

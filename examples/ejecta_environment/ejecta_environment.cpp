@@ -1,5 +1,5 @@
 // Secondary ejecta environment at a lunar south-pole asset (the numbers section 6 of
-// lunar-meteoroid-ejecta-model.txt leaves empty).
+// DeStefano 2022 leaves empty).
 //
 // A vertical cylinder of 3 m radius and 4 m height stands on the surface at the south pole.
 // Primary meteoroids follow the Gruen interplanetary flux (eq. 3.3) between 1e-12 and 1 kg with

@@ -1,8 +1,8 @@
 // The zero-dimensional verification of the two-way gas-grain coupling
-// (plume-surface-dsmc-dem.txt, section II D, Fig. 4; PHYSICS-NOTES B): one 1 um grain in a
+// (Bajpai et al. 2024, section II D, Fig. 4; docs/physics-notes.md B): one 1 um grain in a
 // periodic 10 um box of N2, gas at 2000 m/s and 1000 K, grain at (500, 500) m/s and 200 K,
 // relaxing towards a common velocity and temperature through the free-molecular drag and
-// heat of eqs. 18-22 (as corrected in PHYSICS-NOTES A). The gas is a live DSMC (10 000
+// heat of eqs. 18-22 (as corrected in docs/physics-notes.md A). The gas is a live DSMC (10 000
 // simulated molecules, NTC collisions, Larsen-Borgnakke rotation, vibration frozen), the
 // grain a live DEM grain, coupled by coupling::Coupler (TwoWay with heat): each step kicks the
 // grain with the drag and heat of the cell's instantaneous moments and gives the gas the

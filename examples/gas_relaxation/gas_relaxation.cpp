@@ -12,7 +12,7 @@
 int main() {
   using namespace regolith;
   using namespace regolith::gas;
-  const Mixture gas(species("H2O"));   // derived VHS set (PHYSICS-NOTES C)
+  const Mixture gas(species("H2O"));   // derived VHS set (docs/physics-notes.md C)
   const double n = 1e21, t0 = 1500.0;  // m^-3, K
   CartesianGrid3 grid(Vec3::Zero(), Vec3(4e-3, 4e-3, 4e-3), {10, 10, 10});
   const double weight = n * grid.bounds().volume() / 50000.0;  // 50 molecules per cell

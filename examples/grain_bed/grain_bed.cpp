@@ -1,4 +1,4 @@
-// A bed of lunar regolith grains (Table II of plume-surface-dsmc-dem.txt) settles on the
+// A bed of lunar regolith grains (Table II of Bajpai et al. 2024) settles on the
 // ground under lunar gravity; then the top layer is kicked up at 45 degrees, as eroded
 // grains are, and the grains crossing an outlet plane 2 cm up are handed over (what the
 // ejecta ballistics would receive). Writes grain_bed.vtk (ParaView) and

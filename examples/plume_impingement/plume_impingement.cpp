@@ -1,4 +1,4 @@
-// Stage 2 of the plume-surface model (plume-surface-dsmc-dem.txt, sections II H and III B,
+// Stage 2 of the plume-surface model (Bajpai et al. 2024, sections II H and III B,
 // Figs. 6 and 9-12): water vapour leaves a nozzle exit of 1.62 m diameter at the reference's
 // mean exit state (1.03e-3 kg/m^3, 553 K, 2779 m/s, axial), 4 m above a flat diffuse surface
 // at 200 K, and expands into vacuum; axisymmetric DSMC with radial weighting.
@@ -135,7 +135,7 @@ namespace {
 template <class Grid>
 int run(const Options& opt, const Grid& grid) {
   constexpr bool graded = std::is_same_v<Grid, GradedAxisymmetricGrid>;
-  const Mixture gas(species("H2O"));  // derived VHS set (PHYSICS-NOTES C)
+  const Mixture gas(species("H2O"));  // derived VHS set (docs/physics-notes.md C)
   const double m = gas[0].mass, kb = constants::boltzmann;
   const double exit_density = 1.03e-3, exit_temperature = 553.0, exit_speed = 2779.0;  // reference III A
   const double surface_temperature = 200.0;

@@ -1,4 +1,4 @@
-// The landing dust spray end to end (plume-surface-dsmc-dem.txt sections II F-H and III,
+// The landing dust spray end to end (Bajpai et al. 2024 sections II F-H and III,
 // issue 15): a water-vapour plume from the reference's nozzle exit state (1.03e-3 kg/m^3,
 // 553 K, 2779 m/s, 0.81 m exit radius) 4 m above a 200 K diffuse ground (stage 2); the
 // ground eroded by Metzger's power law (eq. 26, beta = 1) driven by the dynamic pressure

@@ -1,4 +1,4 @@
-// Umbrella header of the ejecta layer: lunar meteoroid ejecta (lunar-meteoroid-ejecta-model.txt).
+// Umbrella header of the ejecta layer: lunar meteoroid ejecta (DeStefano 2022).
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/ejecta/asset.hpp"

@@ -1,6 +1,6 @@
 // Umbrella header of the erosion layer: viscous erosion laws and thresholds (eqs. 23-26, 28),
 // the Apollo total-rate fit and its calibration (eq. 27), and the injector of eroded grains
-// (plume-surface-dsmc-dem.txt section II E).
+// (Bajpai et al. 2024 section II E).
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/erosion/apollo.hpp"

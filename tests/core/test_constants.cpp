@@ -16,13 +16,13 @@ TEST_CASE("CODATA 2018 constants are consistent: R = k N_A and the atomic mass u
 }
 
 TEST_CASE("lunar constants reproduce the ejecta model's derived numbers") {
-  // PHYSICS-NOTES D: escape speed 2375.94 m/s (eq. 4.28 prints 2.376 km/s).
+  // docs/physics-notes.md D: escape speed 2375.94 m/s (eq. 4.28 prints 2.376 km/s).
   CHECK(lunar::escape_speed() == regolith::test::rel(2375.94, 2e-6));
   // Section 5: g = GM/r_m^2 = 1.625 m/s^2 as printed (1.6246 before rounding).
   CHECK(lunar::surface_gravity() == regolith::test::rel(lunar::surface_gravity_quoted, 5e-4));
   // Eq. 4.92: 2 pi 1737.1 km / 27.322 d = 4.6236 m/s, printed rounded to 4.62 m/s.
   CHECK(std::round(lunar::equatorial_rotation_speed * 100.0) / 100.0 == 4.62);
   CHECK(lunar::equatorial_rotation_speed == regolith::test::rel(4.62358, 1e-5));
-  // PHYSICS-NOTES D: f = 2 Omega = 5.3233e-6 rad/s (the printed 5.328e-6 is a misprint).
+  // docs/physics-notes.md D: f = 2 Omega = 5.3233e-6 rad/s (the printed 5.328e-6 is a misprint).
   CHECK(lunar::coriolis_parameter == regolith::test::rel(5.3233e-6, 1e-4));
 }

@@ -40,7 +40,7 @@ auto make_box_gas(std::uint64_t seed) {
   using namespace regolith::gas;
   const Mixture mix{{species("N2"), 1.0}};
   CartesianGrid3 grid(Vec3::Zero(), Vec3::Constant(box), {4, 4, 4});
-  // Rotation excited, vibration frozen (PHYSICS-NOTES B): the gas energy is translational + rotational.
+  // Rotation excited, vibration frozen (docs/physics-notes.md B): the gas energy is translational + rotational.
   Dsmc sim(grid, mix, Vhs(mix), LarsenBorgnakke(mix, false), DsmcSettings{dt_gas, f_n, seed},
            BoxBoundary::all(grid, Face::periodic));
   sim.load(GasState{.number_density = n_gas, .temperature = 1000.0, .drift = Vec3(300.0, 0.0, 0.0)});

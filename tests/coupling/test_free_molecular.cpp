@@ -14,7 +14,7 @@ using namespace regolith;
 using namespace regolith::coupling;
 
 TEST_CASE("sphere coefficients match 40-digit reference values across the series thresholds") {
-  // Reference numbers: mpmath at 40 digits from the closed forms of PHYSICS-NOTES A (eq. 18
+  // Reference numbers: mpmath at 40 digits from the closed forms of docs/physics-notes.md A (eq. 18
   // corrected, eq. 20, eq. 22 corrected). Columns: S, S C_D (no re-emission), S St', r'.
   struct Row {
     double s, scd, sst, r;
@@ -33,7 +33,7 @@ TEST_CASE("sphere coefficients match 40-digit reference values across the series
     CHECK(reduced_stanton_number(row.s) == regolith::test::rel(row.sst, 1e-14));
     CHECK(recovery_factor(row.s) == regolith::test::rel(row.r, 1e-13));
   }
-  // PHYSICS-NOTES A check values.
+  // docs/physics-notes.md A check values.
   CHECK(drag_coefficient(1.0) == regolith::test::rel(4.753749922058571, 1e-14));
   CHECK(stanton_number(1.0) == regolith::test::rel(0.1839506172668587, 1e-14));
   CHECK(recovery_factor(1.0) == regolith::test::rel(2.427359360442372, 1e-14));
@@ -71,7 +71,7 @@ TEST_CASE("at vanishing speed ratio the drag is Epstein's: (4 pi/3) a^2 n m c_me
   CHECK(std::abs(ex.force.y()) == 0.0);
 }
 
-TEST_CASE("heat to the grain equals the independent finite form of PHYSICS-NOTES A, also at S = 0") {
+TEST_CASE("heat to the grain equals the independent finite form of docs/physics-notes.md A, also at S = 0") {
   const double n = 8e21, m = 4.65e-26, a = 0.5e-6;
   for (double s : {0.0, 1e-9, 0.05, 0.7, 2.0, 8.0}) {
     for (auto [T, Tw] : {std::pair{1000.0, 200.0}, {300.0, 400.0}}) {

@@ -165,7 +165,7 @@ TEST_CASE(
     CHECK(std::abs(ex.force.x() * 0.8 + ex.force.z() * 0.6) <= 1e-15 * f);
     CHECK(f >= last_force);
     last_force = f;
-    // The heat equals the independent finite form of PHYSICS-NOTES A at every S.
+    // The heat equals the independent finite form of docs/physics-notes.md A at every S.
     const double direct = sphere_heat_rate_direct(gas, grain, alpha);
     CHECK(ex.heat_rate == regolith::test::rel(direct, 1e-12));
     if (s > 0 && s < 1e-4) {

@@ -1,6 +1,6 @@
-// The 0D verification case of plume-surface-dsmc-dem.txt section II D, integrated with
+// The 0D verification case of Bajpai et al. 2024 section II D, integrated with
 // Odeint: invariants to round-off, the relaxation time and the temperature overshoot
-// PHYSICS-NOTES B states, and the long-time equilibrium fixed by the invariants.
+// docs/physics-notes.md B states, and the long-time equilibrium fixed by the invariants.
 #include <doctest/doctest.h>
 
 #include "regolith_test.hpp"
@@ -14,7 +14,7 @@ using namespace regolith::coupling;
 namespace {
 // Section II D: N2 (zeta = 2, vibration frozen), n = 8e21 m^-3, grains of 1 um diameter and
 // 9.95e-16 kg at 1e10 m^-3; grain specific heat 840 J/(kg K) (not given by the reference;
-// PHYSICS-NOTES B). Gas 2000 m/s along x at 1000 K; grain 500 m/s along x and y at 200 K.
+// docs/physics-notes.md B). Gas 2000 m/s along x at 1000 K; grain 500 m/s along x and y at 200 K.
 TwoPhaseCell section_2d_cell() {
   return {.gas_number_density = 8e21,
           .molecular_mass = 4.652e-26,
@@ -58,7 +58,7 @@ TEST_CASE("the slip velocity falls to 1/e in about 1.7 ms and the grain overshoo
   double t_e = -1;
   for (const auto& s : traj)
     if (t_e < 0 && (s.gas_velocity - s.grain_velocity).norm() < slip0 / std::exp(1.0)) t_e = s.time;
-  // PHYSICS-NOTES B: "about 1.7 ms" (independent route); within 5%.
+  // docs/physics-notes.md B: "about 1.7 ms" (independent route); within 5%.
   CHECK(t_e == regolith::test::rel(1.7e-3, 0.05));
   bool overshoot = false;
   for (const auto& s : traj) overshoot = overshoot || s.grain_temperature > s.gas_temperature;

@@ -296,7 +296,7 @@ TEST_CASE("general inverse forms: speed and zenith through a point above the sur
     if (!v) continue;
     const auto hh = ej::height_at_distance(D, *v, g);
     REQUIRE(hh);
-    // Condition number of h(D) -> v: up to ~1e6 for short low hops (PHYSICS-NOTES D).
+    // Condition number of h(D) -> v: up to ~1e6 for short low hops (docs/physics-notes.md D).
     CHECK(std::abs(*hh - h) < 1e-9 * (h + D));
     const auto z = ej::zenith_for_point(D, *v, h);
     REQUIRE(z.steep);

@@ -22,7 +22,7 @@ double average(F f, W w, double z) {
 }  // namespace
 
 TEST_CASE("regolith densities averaged to 60 cm are the printed 1.648, 1.604 and 1.584 g/cm^3") {
-  // The reference rounds to 1.65, 1.60, 1.58 in the text; PHYSICS-NOTES D gives 4 digits.
+  // The reference rounds to 1.65, 1.60, 1.58 in the text; docs/physics-notes.md D gives 4 digits.
   CHECK(ej::bulk_density_depth_average(0.60) == regolith::test::rel(1648.0, 5e-4));
   CHECK(ej::bulk_density_ellipsoid_average(0.60) == regolith::test::rel(1604.0, 5e-4));
   CHECK(ej::bulk_density_paraboloid_average(0.60) == regolith::test::rel(1584.0, 5e-4));

@@ -1,6 +1,6 @@
 // The reference's worked numbers (size statistics, grains per kg, largest NEO, escape and
 // rotation speeds, Coriolis and Rossby numbers), with the misprinted ones corrected as
-// PHYSICS-NOTES.md section D explains; each check says which printed value is wrong and why.
+// docs/physics-notes.md section D explains; each check says which printed value is wrong and why.
 #include <doctest/doctest.h>
 
 #include "regolith_test.hpp"

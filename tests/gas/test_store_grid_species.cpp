@@ -21,7 +21,7 @@ TEST_CASE("Bird's Appendix A viscosities follow from the table's VHS diameters")
   CHECK(relative_error(vhs_viscosity(species("He"), 273.0), 1.865e-5) < 0.005);
   CHECK(relative_error(vhs_viscosity(species("O2"), 273.0), 1.919e-5) < 0.005);
   CHECK(relative_error(vhs_viscosity(species("CO2"), 273.0), 1.380e-5) < 0.005);
-  // H2O is derived (PHYSICS-NOTES C): mu_ref ~ 0.90e-5 Pa s.
+  // H2O is derived (docs/physics-notes.md C): mu_ref ~ 0.90e-5 Pa s.
   CHECK(species("H2O").derived);
   CHECK(relative_error(vhs_viscosity(species("H2O"), 273.0), 0.90e-5) < 0.02);
   for (const char* name : {"He", "Ar", "N2", "O2", "H2", "H2O", "CO2", "CO", "NO"})

@@ -1,5 +1,5 @@
 // Hard cases of the DEM (issue 16): a step at 0.95 of the critical one for 1e6 steps, radius
-// ratios of 1000:1 and initial overlaps. What must hold (timestep.hpp, PHYSICS-NOTES E):
+// ratios of 1000:1 and initial overlaps. What must hold (timestep.hpp, docs/physics-notes.md E):
 //  - nothing turns NaN or inf, and the run ends without numerical_error;
 //  - with dissipative contacts (e < 1) the kinetic energy never exceeds the initial energy
 //    E0 = KE0 + sum 1/2 k delta0^2 (the critical step is the one at which a normal impact

@@ -1,5 +1,5 @@
 // Chung & Ooi (2011) test 1-2: normal impact of a sphere on a wall and of two spheres.
-// References: the linear spring-dashpot closed forms of PHYSICS-NOTES E (contact ending at
+// References: the linear spring-dashpot closed forms of docs/physics-notes.md E (contact ending at
 // delta = 0): e = exp(-pi zeta / sqrt(1 - zeta^2)), t_c = pi / (omega0 sqrt(1 - zeta^2));
 // and Hertz' delta_max and t_c for an elastic impact.
 #include <doctest/doctest.h>

@@ -1,6 +1,6 @@
 // Chung & Ooi (2011) tests 6-7: oblique impact of a sphere on a plane, and a sphere
 // launched sliding on a plane. References (rigid-body impulse theory with Coulomb
-// friction, PHYSICS-NOTES E), for a sphere (I = 2/5 m R^2) of restitution e:
+// friction, docs/physics-notes.md E), for a sphere (I = 2/5 m R^2) of restitution e:
 // - gross sliding throughout iff tan(theta) >= (7/2) mu (1+e): e_t = 1 - mu (1+e)/tan(theta),
 //   R omega' = (5/2) mu (1+e) V_n;
 // - with a linear tangential spring k_t = (2/7) k_n and e = 1 the tangential oscillation has

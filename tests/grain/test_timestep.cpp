@@ -1,5 +1,5 @@
 // Time-step criteria: the reference's Table III, the velocity-Verlet stability limit of
-// PHYSICS-NOTES E, and the refusal of unstable steps.
+// docs/physics-notes.md E, and the refusal of unstable steps.
 #include <doctest/doctest.h>
 
 #include "regolith_test.hpp"
@@ -13,7 +13,7 @@ using namespace regolith;
 using namespace regolith::grain;
 
 TEST_CASE("Table III masses and time steps follow dt = T0/(2 pi)^2 of one grain on the k = 8000 N/m spring") {
-  // plume-surface-dsmc-dem.txt Table III: diameter [m], mass [kg], time step [s]
+  // Bajpai et al. 2024 Table III: diameter [m], mass [kg], time step [s]
   struct Row {
     double d, m, dt;
   };

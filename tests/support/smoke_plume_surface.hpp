@@ -1,5 +1,5 @@
 // The staged plume-surface scene at smoke scale (scene/plume_surface.hpp;
-// plume-surface-dsmc-dem.txt section II F), shared by tests/scene/test_plume_surface.cpp and
+// Bajpai et al. 2024 section II F), shared by tests/scene/test_plume_surface.cpp and
 // benchmarks/bench_scene_stages.cpp: a small H2O plume (the reference's exit state, 1.03e-3
 // kg/m^3, 553 K, 2779 m/s, from a 0.4 m disk 1.6 m above a 200 K diffuse ground ringed per
 // cell; a 2 m x 3 m radially weighted axisymmetric grid), 0.5 mm grains (Table II material,

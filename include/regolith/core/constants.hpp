@@ -1,7 +1,7 @@
 // Physical and lunar constants in SI units.
 //
 // Physical constants: CODATA 2018 (exact SI-2019 values for k_B and N_A).
-// Lunar constants: as the ejecta model states them (lunar-meteoroid-ejecta-model.txt,
+// Lunar constants: as the ejecta model states them (DeStefano 2022,
 // eqs. 4.26-4.28 for G, M and r_m; eq. 4.92 for the sidereal period; section 5 for g).
 #pragma once
 
@@ -48,7 +48,7 @@ inline double surface_gravity() noexcept { return gm / (radius * radius); }
 inline double escape_speed() noexcept { return std::sqrt(2.0 * gm / radius); }
 /// Angular rotation rate 2 pi / T [rad/s].
 inline constexpr double rotation_rate = 2.0 * constants::pi / sidereal_period;
-/// Coriolis parameter f = 2 Omega [rad/s] (PHYSICS-NOTES D: 5.3233e-6, not the printed 5.328e-6).
+/// Coriolis parameter f = 2 Omega [rad/s] (docs/physics-notes.md D: 5.3233e-6, not the printed 5.328e-6).
 inline constexpr double coriolis_parameter = 2.0 * rotation_rate;
 /// Equatorial rotation speed 2 pi r / T [m/s] (eq. 4.92, 4.62 m/s).
 inline constexpr double equatorial_rotation_speed = 2.0 * constants::pi * radius_rotation_estimate / sidereal_period;

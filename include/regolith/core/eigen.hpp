@@ -1,4 +1,4 @@
-// Eigen aliases used across the layers (DESIGN.md, "Data").
+// Eigen aliases used across the layers (docs/design.md, "Data").
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// Errors and input checks (DESIGN.md, "Errors and stability").
+// Errors and input checks (docs/design.md, "Errors and stability").
 //
 // invalid_argument: bad input, thrown at construction or API entry with the parameter's
 // name, its value and the valid range. numerical_error: a run went unstable (NaN, an

@@ -1,4 +1,4 @@
-// OpenMP guards (DESIGN.md, "Parallelism"): the library builds and runs without OpenMP.
+// OpenMP guards (docs/design.md, "Parallelism"): the library builds and runs without OpenMP.
 #pragma once
 
 #include "regolith/core/errors.hpp"

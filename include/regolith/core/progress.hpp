@@ -1,4 +1,4 @@
-// Progress reporting for runs longer than a few seconds (DESIGN.md, "Outputs").
+// Progress reporting for runs longer than a few seconds (docs/design.md, "Outputs").
 //
 // On a terminal: one line redrawn in place (fraction, rate, elapsed, ETA). Not a
 // terminal (a log file, CI): a plain line at most every `plain_interval` seconds.

@@ -1,4 +1,4 @@
-// Counter-based random numbers (DESIGN.md, "Data": reproducible for any thread count).
+// Counter-based random numbers (docs/design.md, "Data": reproducible for any thread count).
 //
 // Philox4x32-10 (Salmon, Moraes, Dror & Shaw, "Parallel random numbers: as easy as 1, 2,
 // 3", SC11): a keyed bijection of a 128-bit counter. A generator is identified by

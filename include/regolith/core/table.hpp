@@ -1,7 +1,7 @@
 // Tabulated function of one variable on a uniform grid.
 //
 // Built once from a callable, evaluated in hot loops (for example the free-molecular sphere
-// coefficients of plume-surface-dsmc-dem.txt, Fig. 3, tabulated in speed ratio). Linear
+// coefficients of Bajpai et al. 2024, Fig. 3, tabulated in speed ratio). Linear
 // interpolation, or cubic through Boost.Math's cardinal cubic B-spline with end slopes
 // taken from the callable by finite differences. max_error() reports how well the table
 // represents the callable on a finer grid, so a user can choose the resolution.

@@ -1,7 +1,7 @@
 // Grain -> gas back-reaction on the molecules of one DSMC cell.
 //
-// plume-surface-dsmc-dem.txt eqs. 8-13 (heat-accommodation model of Kumar et al.), as
-// corrected in PHYSICS-NOTES B: each molecule's velocity becomes
+// Bajpai et al. 2024 eqs. 8-13 (heat-accommodation model of Kumar et al.), as
+// corrected in docs/physics-notes.md B: each molecule's velocity becomes
 //   u' = phi (u - U) + U + dU,  dU = J / (N F_N m)                         (eqs. 12-13)
 // which adds the impulse J to the gas exactly (and with it the bulk kinetic energy
 // 1/2 M ((U + dU)^2 - U^2), M = N F_N m). phi scales the thermal velocities so that the

@@ -1,8 +1,8 @@
 // The grains' back-reaction on one gas cell, exact for any number of grains, for gas
 // mixtures and for per-cell molecule weights.
 //
-// plume-surface-dsmc-dem.txt eqs. 8-13 (Kumar et al.'s scaling, as corrected in
-// PHYSICS-NOTES B), re-derived per cell (reviews/2026-12-17-architecture.md section 3.1;
+// Bajpai et al. 2024 eqs. 8-13 (Kumar et al.'s scaling, as corrected in
+// docs/physics-notes.md B), re-derived per cell (reviews/2026-12-17-architecture.md section 3.1;
 // docs/coupling.md has the derivation):
 //   A kick J_i (real N s, per real grain) to a parcel of W_i real grains of mass m_i at
 //   velocity v_i raises the grains' kinetic energy by exactly W_i (J_i.v_i + |J_i|^2/(2 m_i));

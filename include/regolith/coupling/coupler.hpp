@@ -1,6 +1,6 @@
-// The coupled DSMC-DEM step (plume-surface-dsmc-dem.txt sections II C and II F, Fig. 5):
+// The coupled DSMC-DEM step (Bajpai et al. 2024 sections II C and II F, Fig. 5):
 // eqs. 4-7 kick the grains with the drag and heat of a sphere in free-molecular flow
-// (eqs. 18-22 as corrected in PHYSICS-NOTES A), eqs. 8-13 give the gas the grains'
+// (eqs. 18-22 as corrected in docs/physics-notes.md A), eqs. 8-13 give the gas the grains'
 // back-reaction per cell (cell_source.hpp, exact for many grains, mixtures, weights), and
 // eq. 10's grain-grain dissipation optionally goes to the gas too.
 //

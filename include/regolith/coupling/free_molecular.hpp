@@ -1,6 +1,6 @@
 // Free-molecular drag and heat transfer of a sphere in a drifting Maxwellian gas.
 //
-// plume-surface-dsmc-dem.txt eqs. 4-5 and 18-22, as corrected in PHYSICS-NOTES.md A:
+// Bajpai et al. 2024 eqs. 4-5 and 18-22, as corrected in docs/physics-notes.md A:
 //  - drag coefficient (eq. 18 is garbled; Schaaf & Chambre form with diffuse re-emission),
 //  - modified Stanton number St' per unit of the whole sphere area 4 pi a^2 (eq. 20),
 //  - recovery factor r' (eq. 22 has a wrong denominator term; "ierf" is ierfc),
@@ -79,7 +79,7 @@ inline double speed_ratio(double relative_speed, double temperature, double mole
 /// accommodation alpha scales the re-emission term (a specularly reflecting sphere has the
 /// same drag as a diffuse one without re-emission). Series below S = 0.4.
 /// The speed ratio is a magnitude: S < 0, NaN or inf throw invalid_argument (no extension
-/// by symmetry; DESIGN.md lists "speed ratio < 0" among the invalid inputs).
+/// by symmetry; docs/design.md lists "speed ratio < 0" among the invalid inputs).
 inline double reduced_drag_coefficient(double s, double wall_to_gas_temperature = 1.0, double accommodation = 1.0) {
   require_non_negative("speed_ratio", s);
   require_non_negative("wall_to_gas_temperature", wall_to_gas_temperature);
@@ -297,7 +297,7 @@ template <SphereCoefficients C>
   return out;
 }
 
-/// Heat to the grain from the form of PHYSICS-NOTES A that is finite at S = 0 (an
+/// Heat to the grain from the form of docs/physics-notes.md A that is finite at S = 0 (an
 /// independent route to the same number, used to check sphere_exchange):
 ///   Q = pi a^2 alpha p sqrt(RT/2) {[2S^2 + 1 + (4+zeta)(1 - T_w/T)] G(S) - erf(S)/S},
 ///   G(S) = erf(S)(S^2 + 1/2)/S + e^{-S^2}/sqrt(pi).

@@ -1,4 +1,4 @@
-// The grain phase on the gas grid (plume-surface-dsmc-dem.txt, section II C, eq. 3: the
+// The grain phase on the gas grid (Bajpai et al. 2024, section II C, eq. 3: the
 // interparticle spacing l/d = (pi / (6 alpha_d))^(1/3) from the volume fraction alpha_d, which
 // must stay small for the isolated-sphere drag and heat to hold; section III, Fig. 25: the
 // volume fraction over the domain). Batch-means standard errors as Bird 1994, section 1.5, and

@@ -1,4 +1,4 @@
-// Coupling schemes of a coupled DSMC-DEM step, as policies (plume-surface-dsmc-dem.txt
+// Coupling schemes of a coupled DSMC-DEM step, as policies (Bajpai et al. 2024
 // section II C: eqs. 4-7 act on the grains, eqs. 8-13 on the gas; section II F: one-way in
 // stage 3, two-way in stage 4).
 //   Uncoupled  grains and gas advance side by side, nothing is exchanged;

@@ -1,6 +1,6 @@
 // Zero-dimensional relaxation of a gas and its grains towards a common velocity and
-// temperature: plume-surface-dsmc-dem.txt eqs. 14-17 (section II D), closed with the
-// free-molecular drag and heat of eqs. 18-22 (as corrected in PHYSICS-NOTES A and B).
+// temperature: Bajpai et al. 2024 eqs. 14-17 (section II D), closed with the
+// free-molecular drag and heat of eqs. 18-22 (as corrected in docs/physics-notes.md A and B).
 //
 // Per unit volume, with F the drag on the grains (along U - V_p) and Q the heat to them:
 //   rho_g dU/dt = -n_p F,                 rho_p dV_p/dt = n_p F,

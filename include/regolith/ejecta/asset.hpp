@@ -1,4 +1,4 @@
-// A surface asset hit by ejecta: lunar-meteoroid-ejecta-model.txt sections 4.4 (hit logic) and
+// A surface asset hit by ejecta: DeStefano 2022 sections 4.4 (hit logic) and
 // 4.5 (azimuthal field of view), for a vertical cylinder of radius a_s whose base is at height
 // h_sb above the surface and whose top is at h_st = h_sb + l_s (eqs. 4.78-4.79).
 //
@@ -9,7 +9,7 @@
 // the asset's footprint (a circle of angular radius a_s/r_m) at t - c and leaves it at t + c,
 // cos(a_s/r_m) = cos x cos c. The field of view (4.5) is |db| < asin(sin(a_s/r_m)/sin(D/r_m)).
 //
-// Hit logic (4.4, corrected as PHYSICS-NOTES D says: radii compared with radii, the rising test
+// Hit logic (4.4, corrected as docs/physics-notes.md D says: radii compared with radii, the rising test
 // from the apex distance rather than 4.59, rising = arrives from below the local horizon):
 //   h_in = height over the footprint entry;
 //   h_sb <= h_in <= h_st          -> side, at the entry (rising or falling there);

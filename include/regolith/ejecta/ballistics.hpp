@@ -1,7 +1,7 @@
-// Ballistic (Kepler) flight of ejecta over a spherical Moon: lunar-meteoroid-ejecta-model.txt
+// Ballistic (Kepler) flight of ejecta over a spherical Moon: DeStefano 2022
 // section 4.3, eqs. 4.26-4.34 (orbit elements), 4.40-4.50 (crater and asset on the surface)
 // and 4.52-4.77 (asset at a height above the surface), with the corrections of
-// PHYSICS-NOTES.md section D; and the time of flight, which the reference does not give, from
+// docs/physics-notes.md section D; and the time of flight, which the reference does not give, from
 // Kepler's equation in universal variables (Curtis, Orbital Mechanics for Engineering Students,
 // sect. 3.7; Battin 1999, ch. 4), see "Time of flight" below.
 //
@@ -15,7 +15,7 @@
 //   * 1 - nu is formed as (v_esc - v)(v_esc + v) / v_esc^2 (near-escape launches);
 //   * 4.41: nu = sin(delta) / (2 sin(gamma) cos(gamma - delta));
 //   * 4.62: 1/nu = sin(gamma) [2 sin(delta) cos(gamma - delta) - sin(gamma) h/r_s] / sin^2(delta)
-//     (the bracket K = 1 - (h/r_s)/(2 sin^2 delta) of PHYSICS-NOTES D);
+//     (the bracket K = 1 - (h/r_s)/(2 sin^2 delta) of docs/physics-notes.md D);
 //   * 4.77: r_s/r_m = nu s^2 / (sin^2 delta - nu s sin(2 delta - gamma)), and the height
 //     h = r_s - r_m from its exact difference form;
 //   * 4.66/4.67: the ground distance to a target radius is the root of the quadratic
@@ -210,7 +210,7 @@ inline ZenithPair zenith_roots(double nu, double delta, double p_term) {
 }  // namespace detail
 
 /// 4.44: launch zenith angles that land at ground distance D [m] with speed v [m/s].
-/// For D > pi r_m the (-) root lies below the horizon and is rejected (PHYSICS-NOTES D).
+/// For D > pi r_m the (-) root lies below the horizon and is rejected (docs/physics-notes.md D).
 [[nodiscard]] inline ZenithPair surface_zenith_for_range(double distance, double v, const Body& b = moon) {
   detail::check_distance(distance, b);
   require_non_negative("launch speed v", v);
@@ -391,7 +391,7 @@ inline std::optional<double> signed_cf(const GeneralTerms& t, Branch branch, boo
 }
 
 /// 4.60: launch zenith whose apex lies over ground distance D at height h, in the quadrant-safe
-/// form gamma_ap = atan2(R sin(delta), (R - 1) cos(delta)) (PHYSICS-NOTES D). A trajectory through
+/// form gamma_ap = atan2(R sin(delta), (R - 1) cos(delta)) (docs/physics-notes.md D). A trajectory through
 /// (D, h) with gamma_p > gamma_ap is still rising there.
 [[nodiscard]] inline double apex_zenith_for_distance(double distance, double height, const Body& b = moon) {
   detail::check_distance(distance, b);

@@ -1,9 +1,9 @@
-// Crater and ejecta scaling of Housen & Holsapple (2011): lunar-meteoroid-ejecta-model.txt
+// Crater and ejecta scaling of Housen & Holsapple (2011): DeStefano 2022
 // section 5, eqs. 5.1 (strength-regime radius), 5.2 (gravity-regime radius), 5.3-5.4 (ejecta
 // speed and mass faster than that speed vs launch position x), 5.5 (maximum speed), 5.6 (total
 // ejected mass), and Table 6 (material constants; the model's choice for regolith is SFA).
 //
-// Regime rule (the reference does not state one; PHYSICS-NOTES D): R = min(R_strength,
+// Regime rule (the reference does not state one; docs/physics-notes.md D): R = min(R_strength,
 // R_gravity), so the radius is continuous at the transition. n2 switches there from n2,S = 1 to
 // n2,G, so the total ejected mass k rho (n2 R)^3 jumps by (n2,G)^3 across it. No ejecta when
 // n1 a >= n2 R (the crater is smaller than the launch zone).
@@ -206,7 +206,7 @@ class Crater {
     if (!has_ejecta()) return 0.0;
     return mass_inside(position_for_speed(v));
   }
-  /// The power-law core of 5.3-5.4 (PHYSICS-NOTES D): M(>v)/m = (3k/4pi)(rho/delta)^(1-3nu) (v/(C1 U))^(-3 mu),
+  /// The power-law core of 5.3-5.4 (docs/physics-notes.md D): M(>v)/m = (3k/4pi)(rho/delta)^(1-3nu) (v/(C1 U))^(-3 mu),
   /// the limit n1 a << x << n2 R.
   [[nodiscard]] double mass_faster_than_power_law(double v) const noexcept {
     return c_.impactor_mass * 3.0 * mat_.k / (4.0 * std::numbers::pi) * std::pow(ratio_, 1.0 - 3.0 * mat_.nu) *

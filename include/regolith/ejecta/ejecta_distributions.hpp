@@ -1,4 +1,4 @@
-// Ejecta angle, speed and size distributions: lunar-meteoroid-ejecta-model.txt section 4.1
+// Ejecta angle, speed and size distributions: DeStefano 2022 section 4.1
 // (zenith: constant peak, Gault & Wedekind peaks 4.1-4.2, Rival & Mandeville truncated Gaussian
 // 4.3-4.7, raised cosine 4.8; azimuth: 4.9, 4.11 and its raised-cosine variant), section 4.1.1
 // (speed distribution implied by the Housen & Holsapple scaling law, section 5, with its cut-offs)
@@ -7,7 +7,7 @@
 // Angles: the ejecta zenith alpha (= launch zenith gamma_p) from the local vertical; the ejecta
 // azimuth is measured relative to the downstream direction of the impactor (beta - beta_i, with
 // beta_i the impact azimuth + pi as in 4.9), in (-pi, pi].
-// Correction (PHYSICS-NOTES D): the cubics 4.1-4.2 are refitted by least squares to Table 4 (the
+// Correction (docs/physics-notes.md D): the cubics 4.1-4.2 are refitted by least squares to Table 4 (the
 // printed upstream cubic coefficient -4.2e-4 misses the table by 20 degrees at 75 degrees).
 #pragma once
 

@@ -1,5 +1,5 @@
 // The secondary ejecta environment at a surface asset: the numerical results that
-// lunar-meteoroid-ejecta-model.txt section 6 leaves empty.
+// DeStefano 2022 section 6 leaves empty.
 //
 // Estimator. The expected number of ejecta particles that strike a face of the asset over a
 // duration T is an integral over primary impacts in the surrounding annulus (area A, primary

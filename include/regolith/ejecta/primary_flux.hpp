@@ -1,4 +1,4 @@
-// Primary meteoroid environment: lunar-meteoroid-ejecta-model.txt section 3, eqs. 3.1 (isotropic
+// Primary meteoroid environment: DeStefano 2022 section 3, eqs. 3.1 (isotropic
 // impact-angle law), 3.2 with the fitted constants of Figs. 11-12 (meteoroid bulk densities),
 // 3.3 (Gruen et al. 1985 interplanetary flux), 3.4-3.5 (NEO flux and largest impactor).
 //

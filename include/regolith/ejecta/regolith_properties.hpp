@@ -1,4 +1,4 @@
-// Lunar regolith properties: lunar-meteoroid-ejecta-model.txt section 2.1-2.3, Table 1
+// Lunar regolith properties: DeStefano 2022 section 2.1-2.3, Table 1
 // (porosity), eqs. 2.1-2.4 (bulk density and its depth average), 2.7 and 2.9 (volume averages
 // over an ellipsoidal and a paraboloidal crater), 2.10-2.11 (shear strength and its paraboloid
 // average), and the particle densities the DSNE recommends.

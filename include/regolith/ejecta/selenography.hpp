@@ -1,8 +1,8 @@
-// Selenographic geometry on a spherical Moon: lunar-meteoroid-ejecta-model.txt section 4.6,
+// Selenographic geometry on a spherical Moon: DeStefano 2022 section 4.6,
 // eqs. 4.80-4.91 (haversine distance, initial and final bearing, destination point), and
 // section 4.7, eqs. 4.92-4.94 (rotation speed, Coriolis parameter, Rossby number).
 // Latitudes phi and longitudes lambda in radians; bearings from north, clockwise, in [0, 2 pi).
-// Corrections (PHYSICS-NOTES D): f = 2 Omega = 5.3233e-6 rad/s (printed 5.328e-6, "f = 2T").
+// Corrections (docs/physics-notes.md D): f = 2 Omega = 5.3233e-6 rad/s (printed 5.328e-6, "f = 2T").
 #pragma once
 
 #include <algorithm>

@@ -1,11 +1,11 @@
-// Regolith particle-size distributions: lunar-meteoroid-ejecta-model.txt section 2.4, eqs.
+// Regolith particle-size distributions: DeStefano 2022 section 2.4, eqs.
 // 2.12-2.17 (mass-weighted log-normal of Carrier 2003 and its number-weighted form), 2.18-2.27
 // (fit and statistics) and Table 3 (digitised data); section 4.2, eqs. 4.12-4.19 and Table 5
 // (power-law descriptions of Koschny & Gruen 2001).
 //
 // The reference writes the log-normal for the diameter x in mm (mu = -2.649, sigma = 1.786);
 // this header keeps mu and sigma in those units and takes and returns diameters in metres.
-// Corrections (PHYSICS-NOTES D): the statistics 2.20-2.27 are printed 10x too small, and the
+// Corrections (docs/physics-notes.md D): the statistics 2.20-2.27 are printed 10x too small, and the
 // prefactor of eq. 2.17 is 1/2, not 1/(sigma sqrt(2 pi)).
 #pragma once
 

@@ -1,10 +1,10 @@
 // The Apollo total erosion rate against hover height, and the calibration of an erosion
 // law to it.
 //
-// plume-surface-dsmc-dem.txt eq. 27 (from Lane & Metzger, Acta Geophys. 63, 568 (2015)),
+// Bajpai et al. 2024 eq. 27 (from Lane & Metzger, Acta Geophys. 63, 568 (2015)),
 // printed as M' = 2.2 e^(-309 h) kg/s. With h in metres that is 2.2 e^(-1236) kg/s at the
 // reference's 4 m hover: a misprint. We read h in kilometres, i.e. M' = 2.2 e^(-0.309 h)
-// with h in metres: 2.2 kg/s at touchdown, 0.64 kg/s at 4 m (docs/erosion.md, PHYSICS-NOTES F).
+// with h in metres: 2.2 kg/s at touchdown, 0.64 kg/s at 4 m (docs/erosion.md, docs/physics-notes.md F).
 // Both constants are parameters. The reference chose its K so that eq. 26 integrated over
 // the ground gives eq. 27 at the hover height; calibrate_coefficient() does the same.
 #pragma once

@@ -1,6 +1,6 @@
 // Turning an erosion flux over the ground into grains.
 //
-// plume-surface-dsmc-dem.txt section III C: "based on the erosion rate, granular particles
+// Bajpai et al. 2024 section III C: "based on the erosion rate, granular particles
 // are introduced into the domain at zero speed and a temperature of 200 K". The ground of
 // an axisymmetric plume is a set of rings (annular surface elements) on a plane normal to
 // the axis. Each ring accumulates the mass its flux lifts (m' A dt, real kg); whenever the

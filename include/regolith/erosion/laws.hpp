@@ -1,6 +1,6 @@
 // Viscous erosion laws: the mass flux of soil a gas load lifts off the ground.
 //
-// plume-surface-dsmc-dem.txt section II E, as read in PHYSICS-NOTES F:
+// Bajpai et al. 2024 section II E, as read in docs/physics-notes.md F:
 //   eq. 23  m' = alpha' (tau - tau_cs)            (alpha' in s/m)
 //   eq. 24  m' = 2 (tau - tau_c) / (a u)          (Roberts; a u the speed a grain reaches,
 //                                                 0 < a <= 1 of the gas speed u)
@@ -57,7 +57,7 @@ concept Threshold = requires(const T t, const SurfaceLoad& l) {
 
 // ---- laws ----
 
-/// What a surface element needs of an erosion law (DESIGN.md: erosion::Law).
+/// What a surface element needs of an erosion law (docs/design.md: erosion::Law).
 template <class L>
 concept Law = requires(const L law, const SurfaceLoad& l) {
   { law.mass_flux(l) } -> std::convertible_to<double>;  // [kg/(m^2 s)], >= 0

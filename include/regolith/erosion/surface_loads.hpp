@@ -1,6 +1,6 @@
 // The gas loads an erosion law reads, per ground element, from the gas.
 //
-// plume-surface-dsmc-dem.txt section II E, eq. 28: the reference takes the dynamic pressure
+// Bajpai et al. 2024 section II E, eq. 28: the reference takes the dynamic pressure
 // rho V^2 / 2 at 10 cm above the ground (above its macroscopic roughness) as the applied
 // shear tau; eq. 25 needs the static pressure P at the surface and eq. 24 the gas speed u.
 // loads_above() reads all three from any gas view (the sampler means of a live Dsmc, or a

@@ -1,5 +1,5 @@
 // 2D axisymmetric DSMC geometry (Bird 1994, sections 12.2-12.3; the plume stage of
-// plume-surface-dsmc-dem.txt, II H, is simulated on an axisymmetric plane).
+// Bajpai et al. 2024, II H, is simulated on an axisymmetric plane).
 //
 // Coordinates: x is the axial coordinate, y the radius r >= 0; molecules keep three
 // velocity components (axial, radial, azimuthal). A move is a straight 3D flight from

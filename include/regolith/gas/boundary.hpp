@@ -1,4 +1,4 @@
-// Boundaries of the DSMC box (plume-surface-dsmc-dem.txt, section II A; Bird 1994,
+// Boundaries of the DSMC box (Bajpai et al. 2024, section II A; Bird 1994,
 // section 11.2): periodic and specular faces. A boundary is a policy satisfying Boundary;
 // the stepper applies each one to every molecule right after its move (fused with the
 // move so the particle arrays are streamed once). Three kinds of boundary policy:

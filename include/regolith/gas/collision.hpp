@@ -1,6 +1,6 @@
 // Binary collision models for DSMC: hard sphere, variable hard sphere (VHS) and variable
-// soft sphere (VSS) (plume-surface-dsmc-dem.txt, section II A; Bird 1994, sections 2.6,
-// 4.3-4.4 and eqs. 4.63-4.65, 4.76-4.79; PHYSICS-NOTES C).
+// soft sphere (VSS) (Bajpai et al. 2024, section II A; Bird 1994, sections 2.6,
+// 4.3-4.4 and eqs. 4.63-4.65, 4.76-4.79; docs/physics-notes.md C).
 //
 // VHS/VSS total cross-section of a pair (p, q) with reduced mass m_r:
 //   sigma(g) = pi d_pq^2 [2 k T_ref / (m_r g^2)]^(omega_pq - 1/2) / Gamma(5/2 - omega_pq),
@@ -165,7 +165,7 @@ static_assert(CollisionModel<HardSphere>);
 static_assert(CollisionModel<Vhs>);
 static_assert(CollisionModel<Vss>);
 
-// ---- closed forms of VHS kinetic theory (Bird 1994; PHYSICS-NOTES C) ----
+// ---- closed forms of VHS kinetic theory (Bird 1994; docs/physics-notes.md C) ----
 
 /// Equilibrium collision frequency per molecule of a simple VHS gas (Bird 4.64) [1/s].
 [[nodiscard]] inline double vhs_collision_frequency(const Species& s, double number_density, double temperature) {

@@ -1,4 +1,4 @@
-// The DSMC stepper (plume-surface-dsmc-dem.txt, section II A and Fig. 2(a); Bird 1994,
+// The DSMC stepper (Bajpai et al. 2024, section II A and Fig. 2(a); Bird 1994,
 // chapter 11): each step moves the molecules (applying the boundaries to each molecule
 // as it moves), sorts them by cell, collides them cell by cell (NTC, ntc.hpp) and samples.
 //

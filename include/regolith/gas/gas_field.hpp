@@ -1,6 +1,6 @@
 // A frozen gas field: a snapshot of the per-cell gas state (gas_view.hpp; time averages of
 // a DSMC run, Bird 1994 section 11.1) kept with its grid, so that grains can run in a
-// stage-2 plume field without the molecules (plume-surface-dsmc-dem.txt, section II H:
+// stage-2 plume field without the molecules (Bajpai et al. 2024, section II H:
 // the staged plume, surface and grain calculations). A GasField is a GasView.
 //
 // Storage is a structure of arrays: column k of cell c at data[k * cells + c]; columns

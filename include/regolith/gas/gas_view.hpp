@@ -1,4 +1,4 @@
-// The gas as the grains see it: a read-only per-cell state (plume-surface-dsmc-dem.txt,
+// The gas as the grains see it: a read-only per-cell state (Bajpai et al. 2024,
 // section II C: the drag and heat of a grain, eqs. 4 and 18-19, take the local number
 // density, bulk velocity, translational temperature, molecular mass and internal degrees
 // of freedom; section II E, eq. 10: the momentum and energy a grain gives back are shared

@@ -1,4 +1,4 @@
-// Uniform Cartesian DSMC grids, 3D and 2D planar (plume-surface-dsmc-dem.txt, section II A:
+// Uniform Cartesian DSMC grids, 3D and 2D planar (Bajpai et al. 2024, section II A:
 // the cell is the collision partner domain and the sampling volume). A grid is a policy
 // satisfying GasGrid; the 2D axisymmetric grid (axisymmetric.hpp) is another.
 //

@@ -1,4 +1,4 @@
-// Internal-energy exchange in DSMC collisions (plume-surface-dsmc-dem.txt, section II A:
+// Internal-energy exchange in DSMC collisions (Bajpai et al. 2024, section II A:
 // "quantum and continuous Larsen-Borgnakke models"; Bird 1994, sections 5.3-5.5;
 // Bird 2009/2013 quantum vibration; Haas et al., Phys. Fluids 6, 2191 (1994)).
 //

@@ -1,6 +1,6 @@
 // Bird's no-time-counter (NTC) collision selection and the binary collision
-// (plume-surface-dsmc-dem.txt, section II A; Bird 1994, section 11.1 and eq. 11.5;
-// PHYSICS-NOTES C).
+// (Bajpai et al. 2024, section II A; Bird 1994, section 11.1 and eq. 11.5;
+// docs/physics-notes.md C).
 //
 // A cell of volume V_c holding N simulated molecules of weight F_N is offered
 //   N_pairs = N (N - 1) F_N (sigma g)_max dt / (2 V_c)

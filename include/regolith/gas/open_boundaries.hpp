@@ -1,5 +1,5 @@
 // Flat, grid-aligned walls and vacuum outflow faces of the DSMC domain (Bird 1994,
-// sections 11.2 and 12.2; plume-surface-dsmc-dem.txt, II A and II H: a diffuse 200 K ground
+// sections 11.2 and 12.2; Bajpai et al. 2024, II A and II H: a diffuse 200 K ground
 // and vacuum elsewhere). A molecule boundary (MoveContext): after the molecule's straight
 // flight it finds the earliest face crossed, backs the molecule up to the impact point,
 // applies the face (vacuum: removed and counted; specular: mirrored; wall: the WallModel

@@ -1,5 +1,5 @@
 // Structure-of-arrays store of simulated molecules and its sort by cell
-// (plume-surface-dsmc-dem.txt, section II A: each simulated molecule stands for F_N real
+// (Bajpai et al. 2024, section II A: each simulated molecule stands for F_N real
 // ones; collisions are between members of one cell, so a cell's members are kept
 // contiguous - the coupling layer also reads and rescales them as one range).
 //

@@ -1,6 +1,6 @@
 // Field probes: the value of a per-cell field (time averages from the Sampler, or a
 // GasField column) at a point, and at a height above a surface element's centre - what an
-// erosion model reads (plume-surface-dsmc-dem.txt, section II H and Figs. 10-12: the
+// erosion model reads (Bajpai et al. 2024, section II H and Figs. 10-12: the
 // surface pressure and shear per element, and the dynamic pressure rho U^2 / 2 a little
 // above the ground).
 //

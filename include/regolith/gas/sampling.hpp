@@ -1,4 +1,4 @@
-// Macroscopic fields from DSMC molecules (plume-surface-dsmc-dem.txt, section II A: "the
+// Macroscopic fields from DSMC molecules (Bajpai et al. 2024, section II A: "the
 // temporal and/or ensemble average of the data is used to derive macroscopic properties";
 // Bird 1994, sections 1.4-1.5, 11.1).
 //

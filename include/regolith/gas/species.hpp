@@ -1,12 +1,12 @@
-// Molecular species and mixtures for DSMC (plume-surface-dsmc-dem.txt, section II A:
+// Molecular species and mixtures for DSMC (Bajpai et al. 2024, section II A:
 // VHS molecules, Larsen-Borgnakke internal modes, multispecies gas).
 //
 // The built-in table is Bird, "Molecular Gas Dynamics and the Direct Simulation of Gas
 // Flows" (Oxford, 1994), Appendix A: Table A1 (mass, VHS diameter d_ref and viscosity
 // index omega at T_ref = 273 K; VSS diameter and scattering exponent alpha) and Table A2
 // / A3 (rotational degrees of freedom, characteristic vibrational temperatures). Z_rot = 5
-// is common practice (PHYSICS-NOTES C); Z_vib = 50 is a typical constant. H2O has no
-// Appendix A entry: its set is "derived" (PHYSICS-NOTES C), see species_table().
+// is common practice (docs/physics-notes.md C); Z_vib = 50 is a typical constant. H2O has no
+// Appendix A entry: its set is "derived" (docs/physics-notes.md C), see species_table().
 #pragma once
 
 #include <algorithm>
@@ -93,7 +93,7 @@ inline const std::vector<Species>& species_table() {
       // CO2: the bending mode (945 K) is doubly degenerate, hence listed twice.
       make_species("CO2", 73.1, 5.62, 0.93, 5.54, 1.61, 2, {945.0, 945.0, 1903.0, 3329.0}),
       make_species("CH4", 26.63, 4.83, 0.84, 4.78, 1.60, 3, {1957.0, 1957.0, 2207.0, 2207.0, 2207.0, 4196.0}),
-      // H2O: derived, not in Bird's table (PHYSICS-NOTES C). d_ref from mu_ref ~ 0.90e-5 Pa s
+      // H2O: derived, not in Bird's table (docs/physics-notes.md C). d_ref from mu_ref ~ 0.90e-5 Pa s
       // at 273 K with omega = 1 via Bird's VHS viscosity; alpha = 1 (VHS); non-linear, so
       // zeta_rot = 3; theta_v from the fundamentals 1595, 3657, 3756 cm^-1 (x hc/k).
       make_species("H2O", 29.9, 5.78, 1.00, 5.78, 1.00, 3, {2294.0, 5262.0, 5404.0}, true),

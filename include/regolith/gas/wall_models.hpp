@@ -4,7 +4,7 @@
 // accommodation, the rest reflected specularly. Cercignani-Lampis (1971) kernel with the
 // sampling algorithm of Lord (1991, Phys. Fluids A 3, 706): normal energy accommodation
 // alpha_n and tangential energy accommodation alpha_t = sigma_t (2 - sigma_t) (sigma_t the
-// tangential momentum accommodation). The reference (plume-surface-dsmc-dem.txt, II A)
+// tangential momentum accommodation). The reference (Bajpai et al. 2024, II A)
 // uses CLL or Maxwell in its NFS solver and a fully diffuse 200 K ground (section II H).
 //
 // A model changes one molecule's velocity (and rotational energy) at a wall whose unit

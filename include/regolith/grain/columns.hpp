@@ -1,6 +1,6 @@
 // Per-grain columns that follow the grains (no physics: the bookkeeping a coupling needs,
 // e.g. a gas-cell index, a delivered impulse or the dissipation account of
-// plume-surface-dsmc-dem.txt eq. (10), kept per grain while the DEM sorts grains by cell
+// Bajpai et al. 2024 eq. (10), kept per grain while the DEM sorts grains by cell
 // and removes departed ones).
 //
 // GrainColumns holds named, typed columns, one value per grain; Dem::reorder permutes them

@@ -1,5 +1,5 @@
-// Contact laws (plume-surface-dsmc-dem.txt section II B: linear spring-dashpot with
-// Coulomb friction; PHYSICS-NOTES E for the closed forms). A law is a small value type
+// Contact laws (Bajpai et al. 2024 section II B: linear spring-dashpot with
+// Coulomb friction; docs/physics-notes.md E for the closed forms). A law is a small value type
 // (hoomd-style evaluator) satisfying grain::ContactLaw: the pair loop in dem.hpp is
 // written once and calls law.force() for every overlapping pair and grain-wall contact.
 //
@@ -11,7 +11,7 @@
 // turned into the current tangent plane (magnitude kept) each step, grows by v_t dt, and
 // is cut back to the Coulomb limit |F_t| <= mu |F_n| when the contact slides (Cundall &
 // Strack 1979). The normal force may become tensile at the end of a damped contact: the
-// contact ends at delta = 0, which is what the closed forms of PHYSICS-NOTES E assume.
+// contact ends at delta = 0, which is what the closed forms of docs/physics-notes.md E assume.
 // Friction needs compression: the Coulomb limit is mu max(F_n, 0) (LAMMPS' gran/hooke
 // takes mu |F_n|, which lets the dashpot's tension at the end of a contact add friction).
 #pragma once
@@ -65,7 +65,7 @@ struct LaneContact {
 };
 
 /// Stability limit of velocity Verlet for a damped oscillator of stiffness k, mass m and
-/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (PHYSICS-NOTES E).
+/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (docs/physics-notes.md E).
 [[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) noexcept {
   const double omega0 = std::sqrt(stiffness / mass);
   return 2.0 / omega0 * (std::sqrt(1.0 + zeta * zeta) - zeta);

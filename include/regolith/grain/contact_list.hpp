@@ -1,4 +1,4 @@
-// The grain-grain contact list of the DEM (plume-surface-dsmc-dem.txt Fig. 2(b), step 1,
+// The grain-grain contact list of the DEM (Bajpai et al. 2024 Fig. 2(b), step 1,
 // and the tangential history of eq. (2)): the half Verlet list (neighbor.hpp) with what
 // pass B keeps per list entry: the tangential spring history and the touching flag, the
 // effective mass, the periodic image fixed at the build, the cross-block reaction slot,

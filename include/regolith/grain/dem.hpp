@@ -1,4 +1,4 @@
-// The DEM simulation (plume-surface-dsmc-dem.txt section II B, Fig. 2(b)): the
+// The DEM simulation (Bajpai et al. 2024 section II B, Fig. 2(b)): the
 // orchestration of neighbour search, contact forces (eqs. 1-2), external forces,
 // integration, walls and outlets; the time-step guard and insertion.
 //

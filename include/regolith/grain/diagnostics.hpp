@@ -1,4 +1,4 @@
-// Diagnostics of a DEM simulation (energies of plume-surface-dsmc-dem.txt eqs. (1)-(2) and
+// Diagnostics of a DEM simulation (energies of Bajpai et al. 2024 eqs. (1)-(2) and
 // the contact laws of contact.hpp; no new physics): kinetic and elastic contact energy,
 // the touching pairs, a visitor over every contact, and the memory per grain. Free
 // functions over any Dem (read through its public accessors), so that they need no access

@@ -1,5 +1,5 @@
 // Energy dissipated in one contact over one step, for the optional dissipation account of
-// the DEM (the grain-grain heat Q_gr-gr of plume-surface-dsmc-dem.txt eq. (10), which the
+// the DEM (the grain-grain heat Q_gr-gr of Bajpai et al. 2024 eq. (10), which the
 // coupling returns to the gas). Per contact and step:
 //   D = dt (c_n v_n^2 + c_t |v_t|^2) + k_t |xi| |xi_trial - xi|,
 // the power of the normal and tangential dashpots (-F_damp . v_rel, at the velocity the

@@ -1,4 +1,4 @@
-// External forces on grains (the F^ext of eq. (1), plume-surface-dsmc-dem.txt): lunar
+// External forces on grains (the F^ext of eq. (1), Bajpai et al. 2024): lunar
 // gravity (1.62 m/s^2, section II G), and a per-grain field (force and heat rate) that the
 // coupling layer fills each step with the gas drag and heating of eqs. (16)-(19).
 // Policies satisfy grain::ExternalForce (docs/concepts/ExternalForce.md).

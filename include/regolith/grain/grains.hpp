@@ -1,5 +1,5 @@
-// The grain store (DESIGN.md, "Data"): structure of arrays for the DEM state of
-// plume-surface-dsmc-dem.txt eqs. (1)-(2): position, velocity, angular velocity, radius,
+// The grain store (docs/design.md, "Data"): structure of arrays for the DEM state of
+// Bajpai et al. 2024 eqs. (1)-(2): position, velocity, angular velocity, radius,
 // mass, moment of inertia, temperature, material, plus the force and torque the
 // integrators carry between half steps. Spheres: I = (2/5) m R^2.
 //
@@ -32,7 +32,7 @@ struct GrainInit {
   bool frozen = false;                   ///< fixed in space, infinite mass for contacts
   /// false: the grain never rotates (infinite moment of inertia; contacts still exert their
   /// friction on it, which then only slows its translation). The reference's grains do not
-  /// rotate (plume-surface-dsmc-dem.txt section II I, assumption 4).
+  /// rotate (Bajpai et al. 2024 section II I, assumption 4).
   bool rotates = true;
 };
 

@@ -1,4 +1,4 @@
-// Time integrators for eqs. (1)-(2) of plume-surface-dsmc-dem.txt (velocity Verlet, as
+// Time integrators for eqs. (1)-(2) of Bajpai et al. 2024 (velocity Verlet, as
 // the reference uses, and symplectic Euler). A grain::Integrator splits a step into a
 // part before the force evaluation and a part after it, each per grain, so that the
 // simulation fuses them with its own per-grain loops (see docs/concepts/Integrator.md).
@@ -32,7 +32,7 @@ concept Integrator = std::copy_constructible<I> && requires(const I& integ, cons
 
 /// Velocity Verlet (kick-drift-kick): v += a dt/2, x += v dt | forces | v += a dt/2.
 /// Velocity-dependent (damping, friction) forces see the half-step velocity, as in LAMMPS
-/// and LIGGGHTS; the stability limit of PHYSICS-NOTES E refers to this form.
+/// and LIGGGHTS; the stability limit of docs/physics-notes.md E refers to this form.
 struct VelocityVerlet {
   static constexpr int order = 2;
   void before_force(const Kinematics& k, Index i, double dt) const noexcept {

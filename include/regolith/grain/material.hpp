@@ -1,4 +1,4 @@
-// Grain materials (plume-surface-dsmc-dem.txt, section II B and Table II).
+// Grain materials (Bajpai et al. 2024, section II B and Table II).
 //
 // A material carries what the contact laws need: the linear spring-dashpot stiffnesses,
 // restitution and friction of Table II (k = 8000 kg/s^2 normal and tangential, e = 0.8,
@@ -22,7 +22,7 @@ struct Material {
   double friction = 0.2;                 ///< Coulomb sliding friction coefficient mu >= 0
   double youngs_modulus = 7.0e10;        ///< E [Pa] for Hertz (plagioclase/basalt grains, ~70 GPa)
   double poisson_ratio = 0.25;           ///< nu for Hertz-Mindlin
-  double specific_heat = 840.0;          ///< c_p [J/(kg K)], typical regolith (PHYSICS-NOTES B)
+  double specific_heat = 840.0;          ///< c_p [J/(kg K)], typical regolith (docs/physics-notes.md B)
 
   /// The lunar regolith grain of the reference's Table II.
   [[nodiscard]] static Material lunar_regolith() noexcept { return Material{}; }
@@ -71,7 +71,7 @@ struct PairProperties {
 }
 
 /// Damping ratio zeta of a linear spring-dashpot from its restitution (contact ending at
-/// overlap 0): zeta = -ln e / sqrt(pi^2 + ln^2 e) (PHYSICS-NOTES E). e must lie in (0, 1]:
+/// overlap 0): zeta = -ln e / sqrt(pi^2 + ln^2 e) (docs/physics-notes.md E). e must lie in (0, 1]:
 /// e > 1 would give a negative damping ratio (a contact that gains energy), e = 0 a NaN.
 [[nodiscard]] inline double damping_ratio_from_restitution(double restitution) {
   require_in_left_open("restitution", restitution, 0.0, 1.0);

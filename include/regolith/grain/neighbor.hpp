@@ -1,4 +1,4 @@
-// Neighbour search for the DEM (plume-surface-dsmc-dem.txt Fig. 2(b), step 1): cell-linked
+// Neighbour search for the DEM (Bajpai et al. 2024 Fig. 2(b), step 1): cell-linked
 // lists and a half Verlet list with a skin (Verlet 1967), rebuilt only when some grain has
 // moved more than half the skin since the last build, so no pair can come into contact
 // unseen. Radii may differ: pair (i, j) is listed when |x_i - x_j| < R_i + R_j + skin, with

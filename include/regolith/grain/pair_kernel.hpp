@@ -1,4 +1,4 @@
-// Pass B's grain-grain pair kernel of the DEM (plume-surface-dsmc-dem.txt eqs. (1)-(2)
+// Pass B's grain-grain pair kernel of the DEM (Bajpai et al. 2024 eqs. (1)-(2)
 // with the contact laws of contact.hpp): stateless code over views of a ContactList, the
 // grain columns, the law and its parameter table.
 //

@@ -1,4 +1,4 @@
-// DEM time-step criteria (PHYSICS-NOTES E; plume-surface-dsmc-dem.txt section II B: "a
+// DEM time-step criteria (docs/physics-notes.md E; Bajpai et al. 2024 section II B: "a
 // fraction of the time period of an undamped spring-mass system", and Table III).
 //
 // Table III of the reference lists, for 2700 kg/m^3 grains and k = 8000 kg/s^2, steps
@@ -81,7 +81,7 @@ namespace regolith::grain {
 }
 
 /// Hertz contact duration of an elastic impact at normal speed v:
-/// t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5} (PHYSICS-NOTES E). The constant is
+/// t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5} (docs/physics-notes.md E). The constant is
 /// 2 (delta_max/v) int_0^1 dx / sqrt(1 - x^{5/2}) = (4/5) sqrt(pi) Gamma(2/5)/Gamma(9/10) (15/16)^{2/5}.
 [[nodiscard]] inline double hertz_contact_time(double effective_mass, double effective_radius, double effective_youngs,
                                                double speed) {

@@ -1,4 +1,4 @@
-// Plane walls for the grain phase (plume-surface-dsmc-dem.txt section II G: "complete
+// Plane walls for the grain phase (Bajpai et al. 2024 section II G: "complete
 // elastic rebound when a particle collides with any surface other than outlet surfaces";
 // grains leaving through outlets end their trajectory there).
 //

@@ -1,4 +1,4 @@
-// The walls of a DEM simulation (plume-surface-dsmc-dem.txt section II G: elastic rebound
+// The walls of a DEM simulation (Bajpai et al. 2024 section II G: elastic rebound
 // from every surface but the outlets; contact walls feel the contact law of eqs. (1)-(2)
 // with m* = m_i, R* = R_i) and what they keep: the tangential history per (contact wall,
 // grain), the outlet counts and the departures handed to the ejecta ballistics.

@@ -1,4 +1,4 @@
-// Grain-side diagnostics of the plume-surface scene (plume-surface-dsmc-dem.txt section III C-E,
+// Grain-side diagnostics of the plume-surface scene (Bajpai et al. 2024 section III C-E,
 // issue 15), as observers of any grain::Grains store (so any Dem contact law):
 //   * RadialCrossings: grains crossing the cylinders r = R about the plume axis (the vertical
 //     extraction lines 15 m and 35 m from the nozzle centreline of sections III C and E, an

@@ -1,14 +1,14 @@
 // Ballistic hand-off of grains leaving the near-field (DSMC-DEM) domain of a landing plume:
 // where they land (a deposition map), which escape, and the spray they throw at a surface asset.
-// Beyond plume-surface-dsmc-dem.txt (issue 15); the flight uses the ejecta layer's closed forms of
-// lunar-meteoroid-ejecta-model.txt section 4.3 over a spherical, non-rotating Moon:
+// Beyond Bajpai et al. 2024 (issue 15); the flight uses the ejecta layer's closed forms of
+// DeStefano 2022 section 4.3 over a spherical, non-rotating Moon:
 //   * ejecta/launch.hpp launch_from: a grain in flight -> its equivalent surface launch (speed v_p,
 //     zenith gamma_p, ground point, azimuth, launch time) by energy and angular momentum (4.75);
 //   * ejecta/ballistics.hpp surface_range (4.40, D = 2 r_m atan2(2 nu s c, 1 - 2 nu s^2)) and
 //     surface_flight_time (Kepler's equation): the landing point lies at the range D from the
 //     ground point along the launch's great circle and lands at speed v_p and zenith gamma_p
 //     (the orbit's mirror symmetry);
-//   * ejecta/asset.hpp hit_asset (sect. 4.4 hit logic with PHYSICS-NOTES D corrections) for the
+//   * ejecta/asset.hpp hit_asset (sect. 4.4 hit logic with docs/physics-notes.md D corrections) for the
 //     asset, with the asset's bearing sampled over the window where its footprint can meet the
 //     grain's ground track (see BallisticHandOff below).
 // Frames. The plume frame is gas/axisymmetric.hpp's and examples/plume_impingement's: x is the

@@ -1,4 +1,4 @@
-// The staged plume-surface scene (plume-surface-dsmc-dem.txt section II F, "stages 2-5", and
+// The staged plume-surface scene (Bajpai et al. 2024 section II F, "stages 2-5", and
 // section III; Fig. 5's flowchart):
 //   stage 2  the plume alone (DSMC) until the molecule count of the erosion zone and the
 //            ground populations are steady, then time-averaged: the gas field and the
