@@ -59,7 +59,7 @@ SprayDem make_grains(int count, int sub_steps) {
 }
 
 // The phases are timed in CPU time of the calling thread (all the work with
-// OMP_NUM_THREADS=1): on the shared machine the wall clock counts other helpers' work too.
+// OMP_NUM_THREADS=1): on a busy machine the wall clock counts other processes' work too.
 struct Clock {
   using time_point = double;
   static double now() noexcept {

@@ -10,8 +10,8 @@
 // (reported: the largest over 1 m^3 bins).
 //
 // The sparse cell grid (NeighborSearch::automatic picks it here) and the speed skin
-// (rebuild_interval = 50 steps; the second Arg scans it) against today's dense grid with the 0.2 R_max skin
-// (BM_spray_dense_*: the review's measured 1.4 s per step). Compare grain_steps_per_core
+// (rebuild_interval = 50 steps; the second Arg scans it) against the dense grid with the 0.2 R_max skin
+// (BM_spray_dense_*). Compare grain_steps_per_core
 // with bench_grain_chute's 32k figure run back to back (docs/performance-grain.md).
 #include <benchmark/benchmark.h>
 
@@ -132,7 +132,7 @@ void run_spray(benchmark::State& state, SpraySpec spec, long long steps) {
   state.counters["step_time"] = benchmark::Counter(
       static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["grain_steps_per_core"] = benchmark::Counter(grain_steps / threads, benchmark::Counter::kIsRate);
-  // per CPU second of the process (all threads): the per-core cost on a shared machine
+  // per CPU second of the process (all threads): the per-core cost even when other processes share the cores
   state.counters["grain_steps_per_cpu_s"] = grain_steps / cpu;
   state.counters["grains"] = static_cast<double>(n);
   state.counters["threads"] = static_cast<double>(threads);
@@ -149,7 +149,7 @@ void run_spray(benchmark::State& state, SpraySpec spec, long long steps) {
 
 const SpraySpec smoke{5000, NeighborSearch::automatic, 50.0};
 const SpraySpec spray50k{50000, NeighborSearch::automatic, 50.0};
-const SpraySpec dense50k{50000, NeighborSearch::dense, 0.0};  // today's grid and skin
+const SpraySpec dense50k{50000, NeighborSearch::dense, 0.0};  // the dense grid and the default skin
 
 void BM_spray_5k(benchmark::State& state) { run_spray(state, smoke, 20); }
 void BM_spray_50k_Large(benchmark::State& state) { run_spray(state, spray50k, 100); }

@@ -37,7 +37,7 @@ if(REGOLITH_BUILD_TESTS AND regolith_vtk_python)
   endforeach()
 endif()
 
-# The zero-dimensional gas-grain verification (reference section II D, issue 14) in its quick
+# The zero-dimensional gas-grain verification (reference section II D) in its quick
 # configuration (500 molecules, dt 1e-7 s, 0-20 ms, ~10 s): the example exits non-zero when a
 # grain or gas velocity component or temperature leaves the ODE reference by more than 2 % of
 # its total change at any output time.

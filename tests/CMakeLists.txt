@@ -3,7 +3,7 @@ find_package(doctest REQUIRED)
 add_library(regolith_doctest_main OBJECT doctest_main.cpp)
 target_link_libraries(regolith_doctest_main PUBLIC doctest::doctest regolith_dev)
 
-# One executable per layer from tests/<layer>/test_*.cpp, so that a helper adding a
+# One executable per layer from tests/<layer>/test_*.cpp, so that adding a
 # test file never edits this list.
 foreach(layer core io gas grain coupling erosion ejecta scene)
   file(GLOB layer_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)

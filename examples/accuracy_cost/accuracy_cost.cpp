@@ -1,4 +1,4 @@
-// What accuracy costs in time (issue 16): each dial of a simulation turned from coarse to
+// What accuracy costs in time: each dial of a simulation turned from coarse to
 // fine, its error measured against the finest setting run (stated per dial) or a closed form,
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:

@@ -1,5 +1,5 @@
 // The stage-2 plume of examples/plume_impingement as a function, for the gas dials of
-// examples/accuracy_cost (issue 16): water vapour from the reference's mean exit state
+// examples/accuracy_cost: water vapour from the reference's mean exit state
 // (Bajpai et al. 2024, section III A: 1.03e-3 kg/m^3, 553 K, 2779 m/s axial, exit
 // radius 0.81 m) 4 m above a flat diffuse ground at 200 K, axisymmetric DSMC (Bird 1994,
 // sections 12.2-12.3) with Larsen-Borgnakke internal energy, vacuum at the top and the outer

@@ -112,7 +112,7 @@ int run(const Options& opt) {
   const double kb = constants::boltzmann;
   // One cell of at most 1e4 molecules leaves nothing to share among threads (the gas sort
   // would still open a parallel region every step): one thread is faster, much faster on a
-  // loaded machine, where woken threads wait for a core. Results do not depend on it.
+  // machine with oversubscribed cores, where woken threads wait for a core. Results do not depend on it.
   const ScopedThreads one_thread(1);
 
   // ---- the case (reference section II D) ----
@@ -264,7 +264,7 @@ int run(const Options& opt) {
       {"gas_uy", [](const Row& r) { return r.gas_uy; }, [](const cp::TwoPhaseState& s) { return s.gas_velocity.y(); }},
       {"gas_T", [](const Row& r) { return r.gas_t; }, [](const cp::TwoPhaseState& s) { return s.gas_temperature; }},
   };
-  constexpr double limit = 2.0;  // % of the total change (issue 14)
+  constexpr double limit = 2.0;  // % of each quantity's total change (docs/coupling.md, "Criterion")
   bool pass = true;
   std::array<double, 6> changes{};
   std::printf("%-9s %12s %12s %12s %10s %9s\n", "quantity", "start", "end (ODE)", "change", "max |dev|", "% change");

@@ -1,5 +1,5 @@
 // The landing dust spray end to end (Bajpai et al. 2024 sections II F-H and III,
-// issue 15): a water-vapour plume from the reference's nozzle exit state (1.03e-3 kg/m^3,
+// stages 2-5): a water-vapour plume from the reference's nozzle exit state (1.03e-3 kg/m^3,
 // 553 K, 2779 m/s, 0.81 m exit radius) 4 m above a 200 K diffuse ground (stage 2); the
 // ground eroded by Metzger's power law (eq. 26, beta = 1) driven by the dynamic pressure
 // 10 cm above it (eq. 28) and calibrated to the Apollo rate (eq. 27, h in km: 0.64 kg/s at

@@ -1,4 +1,4 @@
-// Umbrella header of the scene layer: the staged plume-surface scene (issue 15: stages 2-5,
+// Umbrella header of the scene layer: the staged plume-surface scene (stages 2-5,
 // erosion, the coupled grains), the grain statistics it is observed with (crossings,
 // trajectories, heights, outflow) and the ballistic hand-off of departing grains to the
 // ground and to a surface asset.

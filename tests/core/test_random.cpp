@@ -206,8 +206,8 @@ TEST_CASE("Flux-weighted Maxwellian: normal component follows u exp(-(u-s)^2) fo
 TEST_CASE("Flux-weighted Maxwellian against a strong drift: exact, and bounded cost down to s = -DBL_MAX") {
   // f(u) ~ u exp(-(u-s)^2) = exp(-a^2) u exp(-2au - u^2), a = -s > 0. In v = a u the
   // density tends to the Gamma(2, rate 2) law 4 v exp(-2v) as a grows (the exp(-u^2) factor
-  // departs from 1 by O(1/a^2), below 1e-6 for a >= 1e3). The old tail loop accepted with
-  // probability ~ 1/(2a^2) and never returned for s < -1e8; each case here must finish.
+  // departs from 1 by O(1/a^2), below 1e-6 for a >= 1e3). A plain rejection loop accepts with
+  // probability ~ 1/(2a^2) and would never return for s < -1e8; each case here must finish.
   // Chi-square over v in [0, 5] (20 bins, expected counts > 5) against the exact CDF
   // (a <= 5, the erf closed form) or the Gamma limit (a >= 1e3), and the mean of v
   // against its exact value to 5 sigma (sigma = sd(v) / sqrt(n), sd(v) = 1/2 in the limit).

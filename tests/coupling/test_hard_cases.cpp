@@ -1,4 +1,4 @@
-// Hard cases of the free-molecular sphere (issue 16): the coefficients, the tables and the
+// Hard cases of the free-molecular sphere: the coefficients, the tables and the
 // exchange from S = 0 to S = 1e8, against the limits theory gives - Epstein drag at S -> 0,
 // the hypersonic asymptotes S C_D -> 2S + 2/S, S St' -> S/8 + 1/(16 S), r' -> 2 + 1/S^2 and
 // the heat flux -> 1/2 alpha rho U^3 pi a^2 as S -> infinity - and the monotonicity of

@@ -1,4 +1,4 @@
-// Hard cases of the ballistics (issue 16): launches within 1e-9 (relative) of the escape speed,
+// Hard cases of the ballistics: launches within 1e-9 (relative) of the escape speed,
 // grazing (zenith -> pi/2) and vertical (zenith -> 0) launches, and launch_from at those limits.
 // References, all independent of ballistics.hpp's forms and evaluated in long double:
 //  - the classical ellipse: a = r_m / (2 (1 - nu)), e^2 = 1 - 4 nu (1 - nu) sin^2(gamma), the

@@ -123,7 +123,7 @@ TEST_CASE("grids count cells in 64 bits: 70000 x 70000 is refused by name, not w
   CHECK_THROWS_NAMING(AxisymmetricGrid(1.0, 1.0, 1.0, {10, 10}), invalid_argument, "x1");
   CHECK_THROWS_NAMING(AxisymmetricGrid(kNaN, 1.0, 1.0, {10, 10}), invalid_argument, "x0");
   CHECK_THROWS_NAMING(AxisymmetricGrid(0.0, 1.0, 1.0, {10, 10}, true, -0.5), invalid_argument, "min_weight");
-  // 2^20 x 2^11 = 2^31 cells: inside the old uint32 limit but past the int products of cell_of().
+  // 2^20 x 2^11 = 2^31 cells: inside a uint32 cell count but past the int products of cell_of().
   CHECK_THROWS_NAMING(CartesianGrid3(Vec3::Zero(), Vec3::Ones(), {1 << 20, 1 << 11, 1}), invalid_argument,
                       "grid cell count = 2147483648");
   CHECK_THROWS_NAMING(CartesianGrid3(Vec3::Zero(), Vec3::Ones(), {2000, 2000, 2000}), invalid_argument,

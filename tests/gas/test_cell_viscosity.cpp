@@ -1,4 +1,4 @@
-// The viscosity of a collision-dominated cell (issue 16: why the plume's near-ground loads do
+// The viscosity of a collision-dominated cell (why the plume's near-ground loads do
 // not converge). Where a cell is set to its equilibrium every step (equilibrium_limit.hpp),
 // each molecule starts its flight with the cell's mean velocity plus a thermal one. Momentum
 // then crosses a face only by the molecules that fly over it, each carrying its home cell's

@@ -1,6 +1,6 @@
 // Checkpoints: a run of 2N steps and a run of N steps, written, read into a new Dsmc and
 // continued for N steps, agree bit for bit (molecules, cell index, NTC state, counters,
-// time-averaged fields and surface fields). Format 3 (issue 13): a file of another
+// time-averaged fields and surface fields). Format 3: a file of another
 // configuration is refused naming the difference; truncated files, single-bit flips anywhere
 // and re-sealed files with impossible counts or offsets are refused with invalid_argument,
 // never a crash, a hang or bad_alloc; unwritable paths give the library's error.

@@ -1,4 +1,4 @@
-// Hard cases of the DSMC (issue 16): a time step of one and of three mean collision times, and
+// Hard cases of the DSMC: a time step of one and of three mean collision times, and
 // cells holding one or two molecules. NTC must stay unbiased there (its candidate count is linear
 // in dt and in N(N-1), with no cap, so a pair may collide several times in one step) and every
 // collision must conserve momentum and energy, so that: nothing turns NaN; mass, momentum and

@@ -3,7 +3,7 @@
 // Jeans equation, and Boltzmann distributions of the internal modes at equilibrium.
 //
 // Physics tests run on one thread (the thread-count invariance has its own test): on a
-// loaded 2-core machine every OpenMP barrier can wait a whole scheduler time slice.
+// 2-core machine with oversubscribed cores every OpenMP barrier can wait a whole scheduler time slice.
 #include <doctest/doctest.h>
 
 #include <boost/math/distributions/chi_squared.hpp>

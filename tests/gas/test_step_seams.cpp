@@ -110,7 +110,7 @@ TEST_CASE("The clock is the sum of the steps' dt across set_time_step") {
   CHECK(sim.time() == rel(k * dt1, 1e-14));  // changing dt does not move the clock
   sim.run(m);
   CHECK(sim.step_count() == k + m);
-  CHECK(sim.time() == rel(k * dt1 + m * dt2, 1e-14));        // the old clock said (k + m) dt2
+  CHECK(sim.time() == rel(k * dt1 + m * dt2, 1e-14));        // not (k + m) dt2: each step adds its own dt
   sim.step([](auto& s, double) { s.set_time_step(2e-7); });  // a hook changing dt: this step keeps its dt
   CHECK(sim.time() == rel(k * dt1 + (m + 1) * dt2, 1e-14));
   sim.run(3);

@@ -1,4 +1,4 @@
-// Transport coefficients of the DSMC gas (issue 4): plane Couette flow gives the VHS
+// Transport coefficients of the DSMC gas: plane Couette flow gives the VHS
 // (Chapman-Enskog) viscosity and plane Fourier flow the VHS conductivity, in the
 // near-continuum regime (Kn = 0.05), each within 3 %.
 //
@@ -318,7 +318,7 @@ TEST_CASE(
 }
 
 // The longer runs behind the numbers in docs/gas-boundaries.md (about 20 minutes on two
-// loaded cores; skipped by default, run with: test_gas -tc="Longer runs*" --no-skip).
+// cores; skipped by default, run with: test_gas -tc="Longer runs*" --no-skip).
 TEST_CASE(
     "Longer runs: mu and k stay within 3 % of Chapman-Enskog for dx <= lambda/2 and dt <= 0.2/nu, and "
     "rise with (dx/lambda)^2 as Alexander, Garcia and Alder predict" *

@@ -20,7 +20,7 @@ const double kb = constants::boltzmann;
 TEST_CASE(
     "Diffuse walls of a closed radially weighted cylinder in equilibrium feel the pressure nkT, no shear and no "
     "heat flux") {
-  ScopedThreads serial(1);  // physics, not threading (16000 molecules: a loaded machine stalls 2 threads)
+  ScopedThreads serial(1);  // physics, not threading (16000 molecules: oversubscribed cores stall 2 threads)
   const Mixture mix{{species("Ar"), 1.0}};
   const double n = 1e20, t = 300.0;
   AxisymmetricGrid grid(0.0, 1.0, 1.0, {4, 8}, /*radial_weighting=*/true);

@@ -1,4 +1,4 @@
-// The seams the two-way coupling uses (issue 12): the operator-split kick, per-grain
+// The seams the two-way coupling uses: the operator-split kick, per-grain
 // columns that follow reorders, persistent ids, grains inserted mid-run, the dissipation
 // account, and the stable step asked for a size not yet inserted.
 #include <doctest/doctest.h>
@@ -101,7 +101,7 @@ TEST_CASE("Dem::kick gives each grain exactly the impulse and heat; FieldForce l
       const double delivered = (p_field - p_field_prev)[0] / J[0];
       p_field_prev = p_field;
       // FieldForce: the first half kick of run n uses the force stored at the end of run
-      // n - 1 (F_{n-1}), so the grain gets F_n (k - 1/2) dt + F_{n-1} dt / 2 (review 3.2:
+      // n - 1 (F_{n-1}), so the grain gets F_n (k - 1/2) dt + F_{n-1} dt / 2 (runs 1, 2, 3:
       // 1.0, 0.9375, 0.9583 of it); the first run evaluates its forces first
       const double expected = n == 1 ? 1.0 : (n * (k - 0.5) + 0.5 * (n - 1)) / (n * k);
       CHECK(delivered == regolith::test::rel(expected, 1e-9));

@@ -1,4 +1,4 @@
-// The critical time step is safe (issue 13): two equal grains in a head-on impact, run at
+// The critical time step is safe: two equal grains in a head-on impact, run at
 // the Dem's own critical_time_step(), never separate faster than they met, for both contact
 // laws, across stiffness 1e2 - 1e10 N/m (Hertz: Young's moduli 1e6 - 1e14 Pa, the same range
 // of contact stiffness S_n = 2 E* sqrt(R* delta) at these overlaps), restitution 0.1 - 1,

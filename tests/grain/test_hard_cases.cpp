@@ -1,4 +1,4 @@
-// Hard cases of the DEM (issue 16): a step at 0.95 of the critical one for 1e6 steps, radius
+// Hard cases of the DEM: a step at 0.95 of the critical one for 1e6 steps, radius
 // ratios of 1000:1 and initial overlaps. What must hold (timestep.hpp, docs/physics-notes.md E):
 //  - nothing turns NaN or inf, and the run ends without numerical_error;
 //  - with dissipative contacts (e < 1) the kinetic energy never exceeds the initial energy

@@ -77,7 +77,7 @@ TEST_CASE(
 
 TEST_CASE("The Dem refuses a time step above the contact law's limit with invalid_argument") {
   // Table II's k_t = k_n puts the tangential stability limit (omega_t = sqrt(7/2) omega0) at
-  // 1.07 / omega0, above the normal impact limit C(0.8) / omega0 = 0.75 / omega0 (issue 13).
+  // 1.07 / omega0, above the normal impact limit C(0.8) / omega0 = 0.75 / omega0.
   Material mat = Material::lunar_regolith();
   const double radius = 0.5e-3, m = sphere_mass(2.0 * radius, mat.density);
   const double zeta = damping_ratio_from_restitution(mat.restitution);

@@ -66,7 +66,7 @@ TEST_CASE("The field hook applies a per-grain force and heat rate that follow th
   // constant force F: x = F t^2 / (2 m); heat Q: dT = Q t / (m c_p)
   Material mat = Material::lunar_regolith();
   // 5e-6 s: omega0 dt = 0.53 for a pair of the small grains, inside the critical step
-  // C(0.8) = 0.75 (the 1e-5 s used before, 1.06, was stable but not impact-safe; issue 13).
+  // C(0.8) = 0.75 (1e-5 s, omega0 dt = 1.06, would be stable but not impact-safe).
   const double r = 0.5e-3, dt = 5e-6;
   Dem<LinearSpringDashpot, VelocityVerlet, FieldForce> sim({mat}, box_settings(dt));
   sim.insert({.position = Vec3(0, 0, 0), .radius = r});

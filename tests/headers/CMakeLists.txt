@@ -2,8 +2,8 @@
 # include/regolith/<layer>/, holding only `#include <that header>`, checked with -fsyntax-only
 # (parse and semantic analysis, no code generation). Part of ALL, so a header that forgets an
 # #include fails the build; a depfile per header re-checks only the headers whose include closure
-# changed. Cost for the 52 layer headers: ~175 s of CPU on an idle machine (~1.5 min on 2 cores),
-# ~250 s on the loaded CI-like machine. The umbrella headers (include/regolith/*.hpp) are left
+# changed. Cost for the 52 layer headers: ~175 s of CPU (~1.5 min with -j2 on a 2-core machine).
+# The umbrella headers (include/regolith/*.hpp) are left
 # out: they only include layer headers, each checked here, and the tests and the consumer project
 # compile every umbrella (they would add ~75 s, regolith.hpp alone ~18 s).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

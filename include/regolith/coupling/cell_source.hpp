@@ -2,8 +2,8 @@
 // mixtures and for per-cell molecule weights.
 //
 // Bajpai et al. 2024 eqs. 8-13 (Kumar et al.'s scaling, as corrected in
-// docs/physics-notes.md B), re-derived per cell (reviews/2026-12-17-architecture.md section 3.1;
-// docs/coupling.md has the derivation):
+// docs/physics-notes.md B), re-derived per cell so that many grains in one cell stay exact
+// (docs/coupling.md has the derivation):
 //   A kick J_i (real N s, per real grain) to a parcel of W_i real grains of mass m_i at
 //   velocity v_i raises the grains' kinetic energy by exactly W_i (J_i.v_i + |J_i|^2/(2 m_i));
 //   heat Q_i (J per real grain) raises their internal energy by W_i Q_i. A CellSource sums,

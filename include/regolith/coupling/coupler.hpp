@@ -86,7 +86,7 @@ struct KickWorkspace {
 };
 
 // Below these the loops run serially: a parallel region costs more than the work (on a
-// loaded 2-core machine, milliseconds; the grain engine's threshold is the same).
+// 2-core machine with oversubscribed cores, milliseconds; the grain engine's threshold is the same).
 inline constexpr std::int64_t parallel_grains = 2048;
 inline constexpr std::int64_t parallel_cells = 512;
 
@@ -154,7 +154,7 @@ void kick_grains(const Scheme& scheme, const View& view, D& dem, double dt, std:
   const double* v = grains.v_data();
   const double* im = grains.inv_mass_data();
   // Cells of the grains, and the list of cells newly holding a grain (serial: a lookup is
-  // a few ns, less than a parallel region costs on a loaded machine).
+  // a few ns, less than a parallel region costs, far less on oversubscribed cores).
   ws.todo.clear();
   for (std::int64_t i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);

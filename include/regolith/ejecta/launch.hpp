@@ -1,7 +1,7 @@
 // Hand-off of a particle leaving a near-field simulation (a DEM grain crossing an outlet, at a
 // height h above the ground and at a point relative to the landing site) to the ballistics of
-// ballistics.hpp and asset.hpp, which take a *surface* launch (architecture review 2026-12-17,
-// sect. 3.7). The equivalent launch follows from conservation about the Moon's centre
+// ballistics.hpp and asset.hpp, which take a *surface* launch (so a grain handed over above the
+// ground needs its equivalent launch). That launch follows from conservation about the Moon's centre
 // (non-rotating, spherical Body):
 //   energy            v_p^2 = v^2 + 2 GM h / (r_m r)                    (4.75 read backwards)
 //   angular momentum  r_m v_p sin(gamma_p) = |r x v|, so the radial speed at the surface is

@@ -124,7 +124,7 @@ struct PowerLaw {
     if (!(excess > 0.0)) return 0.0;
     return coefficient * (exponent == 1.0 ? excess : std::pow(excess, exponent));
   }
-  /// The same law with another K (the calibration helper's knob).
+  /// The same law with another K (the knob calibrate_coefficient turns).
   [[nodiscard]] PowerLaw with_coefficient(double k) const {
     PowerLaw p = *this;
     p.coefficient = k;

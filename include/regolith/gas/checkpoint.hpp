@@ -1,5 +1,5 @@
-// Checkpoints of a DSMC run (issue 4: "a checkpoint that can be written and read to
-// continue a run with identical results"; issue 13: "checkpoints cannot be silently wrong").
+// Checkpoints of a DSMC run: a run written to a file and read back continues with bitwise the
+// same results, and a damaged, truncated or mismatched file is refused, never silently loaded.
 // The random numbers of a Dsmc run are keyed by (seed, step, cell / molecule / source),
 // never drawn from a running generator, so the run's whole state is data: the molecules in
 // store order, the cell index, the NTC state of each cell ((sigma g)_max and the running mean
@@ -27,7 +27,7 @@
 // 5x4x4"), then each section with every count checked against the configuration and the bytes left before it allocates,
 // and every offset (cell index, cell keys, species indices, sampler counters) checked before use. All failures throw
 // regolith::invalid_argument naming the file and what is wrong, and leave the simulation unchanged. Format 2 files
-// (before issue 13: no checksum, no fingerprint) are refused with a message saying so. XXH64 (Collet's xxHash, 64-bit;
+// (no checksum, no fingerprint) are refused with a message saying so. XXH64 (Collet's xxHash, 64-bit;
 // written here from the published algorithm, checked against its published test vectors) hashes 5.3 GB/s, 14x Boost's
 // table-driven CRC-64 at 376 MB/s (bench_gas_checkpoint.cpp, docs/gas.md).
 #pragma once
@@ -68,7 +68,7 @@
 
 namespace regolith::gas {
 
-/// 3: checksum, configuration fingerprint, elapsed time (issue 13); 2: cell stress and heat-flux moments.
+/// 3: checksum, configuration fingerprint, elapsed time; 2: cell stress and heat-flux moments.
 inline constexpr std::uint32_t checkpoint_format_version = 3;
 
 namespace detail {
@@ -747,7 +747,7 @@ struct CheckpointAccess {
     }
     if (version == 2)
       fail(
-          "has format version 2 (written before issue 13: no checksum and no configuration fingerprint); this build "
+          "has format version 2 (no checksum and no configuration fingerprint, so it cannot be verified); this build "
           "reads only version 3 - re-create the checkpoint, or continue the run with the build that wrote it");
     if (version != checkpoint_format_version)
       fail("has format version " + std::to_string(version) + ", this build reads version " +

@@ -1,7 +1,7 @@
 // Graded (stretched rectilinear) axisymmetric DSMC grid: annular cells whose axial and
 // radial widths vary, given as monotone edge vectors (Bird 1994, sections 12.2-12.3 for the
-// axisymmetric cell and its radial weighting; issue 16: fine cells at the axis, the nozzle
-// lip and the ground cost less than refining the whole domain).
+// axisymmetric cell and its radial weighting). Fine cells only at the axis, the nozzle
+// lip and the ground cost less than refining the whole domain.
 //
 // Cell (i, j) is the annulus x_i <= x < x_{i+1}, r_j <= r < r_{j+1} (the grid's upper faces
 // belong to the last cells), of volume V = pi (r_{j+1}^2 - r_j^2) (x_{i+1} - x_i), index

@@ -33,7 +33,7 @@ struct StoreLayout {
 inline constexpr std::uint32_t removed_cell = std::numeric_limits<std::uint32_t>::max();
 
 /// Below this many molecules the loops stay serial: a parallel region costs more than the
-/// work (and far more on a loaded machine, where a descheduled thread stalls the barrier).
+/// work (and far more on oversubscribed cores, where a descheduled thread stalls the barrier).
 inline constexpr long long parallel_threshold = 16384;
 
 /// Thread t's share [first, last) of a range of groups (cells, sort blocks) whose molecules

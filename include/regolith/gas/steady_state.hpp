@@ -1,5 +1,5 @@
-// Steady-state detection before time averaging (issue 4: "the molecule count and chosen
-// fields stop drifting within their noise"; Bird 1994, section 11.1: unsteady start, then
+// Steady-state detection before time averaging (the molecule count and chosen
+// fields must stop drifting within their noise; Bird 1994, section 11.1: unsteady start, then
 // sampling once the flow is steady).
 //
 // SteadyStateDetector is fed once per step with a few scalars (the molecule count, the

@@ -401,7 +401,7 @@ class Dem {
   }
 
   // The Verlet skin: the set value, or 0.2 R_max of the grains present. The one place that
-  // chooses it (the spray work sizes it from the grains' speeds).
+  // chooses it (a dilute spray sizes it from the grains' speeds instead, see neighbor.hpp).
   [[nodiscard]] double skin() const {
     if (settings_.skin > 0.0) return settings_.skin;
     const double r_max = max_radius();

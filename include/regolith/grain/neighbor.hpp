@@ -6,7 +6,7 @@
 //
 // Two binnings. The dense grid covers the whole Domain and is coarsened to at most
 // max(64, 2N) cells; in a dilute spray over a plume-sized box that makes cells of ~0.5 m
-// holding dozens of grains (review 2026-12-17, section 3.6). The sparse grid keeps cells at
+// holding dozens of grains, so most pair tests are of grains far apart. The sparse grid keeps cells at
 // the true 2 R_max + skin and stores only the occupied ones: grains sorted by a 64-bit cell
 // key (21 bits per axis, z-major like the dense index), the neighbour cells of each
 // occupied cell found once per build in an open-addressing hash of the keys. Where the
@@ -97,7 +97,7 @@ struct MinimumImage {
 /// How the cell grid bins the grains (DemSettings::neighbor_search).
 enum class NeighborSearch {
   automatic,  ///< dense while cells 2 R_max + skin wide over the Domain number at most max(64, 2N), else sparse
-  dense,      ///< every cell of the Domain, coarsened to at most max(64, 2N) cells (today's grid)
+  dense,      ///< every cell of the Domain, coarsened to at most max(64, 2N) cells
   sparse,     ///< only the occupied cells, 2 R_max + skin wide, looked up by a hash of their key
 };
 

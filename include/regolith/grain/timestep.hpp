@@ -9,7 +9,7 @@
 // time t_c = T0/2). The 5 mm entry (2.5e-5 s) is 5.9% above this rule (2.36e-5 s): a
 // misprint or a different rounding; tests/grain/test_timestep.cpp states it.
 //
-// The critical step (issue 13: "time steps reported as critical are safe"). Velocity Verlet
+// The critical step: a time step reported as critical must be safe, not only stable. Velocity Verlet
 // for a spring of frequency omega0 = sqrt(k/m) is stable for omega0 dt < 2 (damped:
 // (2/omega0)(sqrt(1 + zeta^2) - zeta)), but a stable step is not a safe one for an impact.
 // Inside a linear contact the scheme conserves Q = v^2 + omega0^2 (1 - (omega0 dt)^2/4) delta^2

@@ -1,5 +1,5 @@
 // Grain-side diagnostics of the plume-surface scene (Bajpai et al. 2024 section III C-E,
-// issue 15), as observers of any grain::Grains store (so any Dem contact law):
+// with the spray statistics the paper reports), as observers of any grain::Grains store (so any Dem contact law):
 //   * RadialCrossings: grains crossing the cylinders r = R about the plume axis (the vertical
 //     extraction lines 15 m and 35 m from the nozzle centreline of sections III C and E, an
 //     axisymmetric line being a cylinder): speed, radial and vertical speed, the angle of
@@ -585,7 +585,7 @@ class RadialCrossings {
 
  private:
   // Below this many grains a parallel region costs more than the scan (and can wait long for a
-  // second thread on a loaded machine).
+  // second thread when the cores are oversubscribed).
   static constexpr Index parallel_threshold = 8192;
 
   struct Slot {

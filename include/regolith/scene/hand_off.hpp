@@ -1,6 +1,6 @@
 // Ballistic hand-off of grains leaving the near-field (DSMC-DEM) domain of a landing plume:
 // where they land (a deposition map), which escape, and the spray they throw at a surface asset.
-// Beyond Bajpai et al. 2024 (issue 15); the flight uses the ejecta layer's closed forms of
+// Beyond Bajpai et al. 2024, which stops at its domain's edge; the flight uses the ejecta layer's closed forms of
 // DeStefano 2022 section 4.3 over a spherical, non-rotating Moon:
 //   * ejecta/launch.hpp launch_from: a grain in flight -> its equivalent surface launch (speed v_p,
 //     zenith gamma_p, ground point, azimuth, launch time) by energy and angular momentum (4.75);
