@@ -1,8 +1,8 @@
 // The zero-dimensional verification of the two-way gas-grain coupling
-// (plume-surface-dsmc-dem.txt, section II D, Fig. 4; PHYSICS-NOTES B): one 1 um grain in a
+// (Bajpai et al. 2024, section II D, Fig. 4; docs/physics-notes.md B): one 1 um grain in a
 // periodic 10 um box of N2, gas at 2000 m/s and 1000 K, grain at (500, 500) m/s and 200 K,
 // relaxing towards a common velocity and temperature through the free-molecular drag and
-// heat of eqs. 18-22 (as corrected in PHYSICS-NOTES A). The gas is a live DSMC (10 000
+// heat of eqs. 18-22 (as corrected in docs/physics-notes.md A). The gas is a live DSMC (10 000
 // simulated molecules, NTC collisions, Larsen-Borgnakke rotation, vibration frozen), the
 // grain a live DEM grain, coupled by coupling::Coupler (TwoWay with heat): each step kicks the
 // grain with the drag and heat of the cell's instantaneous moments and gives the gas the
@@ -112,7 +112,7 @@ int run(const Options& opt) {
   const double kb = constants::boltzmann;
   // One cell of at most 1e4 molecules leaves nothing to share among threads (the gas sort
   // would still open a parallel region every step): one thread is faster, much faster on a
-  // loaded machine, where woken threads wait for a core. Results do not depend on it.
+  // machine with oversubscribed cores, where woken threads wait for a core. Results do not depend on it.
   const ScopedThreads one_thread(1);
 
   // ---- the case (reference section II D) ----
@@ -264,7 +264,7 @@ int run(const Options& opt) {
       {"gas_uy", [](const Row& r) { return r.gas_uy; }, [](const cp::TwoPhaseState& s) { return s.gas_velocity.y(); }},
       {"gas_T", [](const Row& r) { return r.gas_t; }, [](const cp::TwoPhaseState& s) { return s.gas_temperature; }},
   };
-  constexpr double limit = 2.0;  // % of the total change (issue 14)
+  constexpr double limit = 2.0;  // % of each quantity's total change (docs/coupling.md, "Criterion")
   bool pass = true;
   std::array<double, 6> changes{};
   std::printf("%-9s %12s %12s %12s %10s %9s\n", "quantity", "start", "end (ODE)", "change", "max |dev|", "% change");

@@ -1,4 +1,4 @@
-// The landing dust spray end to end (plume-surface-dsmc-dem.txt sections II F-H and III):
+// The landing dust spray end to end (Bajpai et al. 2024, sections II F-H and III):
 // a water-vapour plume from the reference's nozzle exit state 4 m above a 200 K diffuse ground
 // (stage 2); the ground eroded by Metzger's power law (eq. 26) driven by the dynamic pressure
 // 10 cm above it (eq. 28) and calibrated to the Apollo rate (eq. 27: 0.64 kg/s at 4 m); the

@@ -1,5 +1,5 @@
 // Time-step criteria: the reference's Table III, the velocity-Verlet stability limit of
-// PHYSICS-NOTES E, and the refusal of unstable steps.
+// docs/physics-notes.md E, and the refusal of unstable steps.
 #include <doctest/doctest.h>
 
 #include "regolith_test.hpp"
@@ -13,7 +13,7 @@ using namespace regolith;
 using namespace regolith::grain;
 
 TEST_CASE("Table III masses and time steps follow dt = T0/(2 pi)^2 of one grain on the k = 8000 N/m spring") {
-  // plume-surface-dsmc-dem.txt Table III: diameter [m], mass [kg], time step [s]
+  // Bajpai et al. 2024 Table III: diameter [m], mass [kg], time step [s]
   struct Row {
     double d, m, dt;
   };
@@ -77,7 +77,7 @@ TEST_CASE(
 
 TEST_CASE("The Dem refuses a time step above the contact law's limit with invalid_argument") {
   // Table II's k_t = k_n puts the tangential stability limit (omega_t = sqrt(7/2) omega0) at
-  // 1.07 / omega0, above the normal impact limit C(0.8) / omega0 = 0.75 / omega0 (issue 13).
+  // 1.07 / omega0, above the normal impact limit C(0.8) / omega0 = 0.75 / omega0.
   Material mat = Material::lunar_regolith();
   const double radius = 0.5e-3, m = sphere_mass(2.0 * radius, mat.density);
   const double zeta = damping_ratio_from_restitution(mat.restitution);

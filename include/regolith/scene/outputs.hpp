@@ -1,6 +1,6 @@
 // The plume-surface scene's files: the gas and grain fields in the meridian plane (VTK), the
 // erosion profile and the convergence history (CSV), the reference's extraction lines
-// (plume-surface-dsmc-dem.txt Figs. 15-18: the vertical lines r = 15 and 35 m and the
+// (Bajpai et al. 2024, Figs. 15-18: the vertical lines r = 15 and 35 m and the
 // horizontal lines 1.5 and 3.5 m below the exit, gas and grains), and PNG plots of them with
 // axes fitted to the data and one y axis per unit.
 //

@@ -1,4 +1,4 @@
-// The plume-surface case as data (plume-surface-dsmc-dem.txt section III A: the nozzle exit
+// The plume-surface case as data (Bajpai et al. 2024, section III A: the nozzle exit
 // state 1.03e-3 kg/m^3, 553 K, 2779 m/s, exit radius 0.81 m, 4 m above a 200 K ground;
 // Table II's grain material; Table III's DEM step). One declaration of the frame, the ground,
 // the nozzle exit, the domain and the resolution; the gas (grid, nozzle inflow, diffuse
