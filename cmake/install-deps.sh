@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libboost-dev    # library dependencies (Eigen 3.4, Boost headers 1.74)
   doctest-dev libbenchmark-dev  # tests and benchmarks
   gnuplot-nox                   # PNG plots written by the examples
+  libcli11-dev                  # examples' command lines (CLI11, header-only; the library never includes it)
   python3-vtk9                  # VTK's own reader checks the VTK files the library writes (ctest vtk_readback)
 )
 

@@ -1,11 +1,14 @@
-# Each examples/<name>/ holds one program, <name>.cpp (plus optional plot scripts).
+# Each examples/<name>/ holds one program, <name>.cpp (plus optional plot scripts). Their
+# command lines are read by CLI11 through examples/common/cli.hpp: the examples link it, the
+# library and its tests never do.
+find_package(CLI11 CONFIG REQUIRED)
 file(GLOB example_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${example_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(name ${dir} NAME)
     if(EXISTS ${dir}/${name}.cpp)
       add_executable(${name} ${dir}/${name}.cpp)
-      target_link_libraries(${name} PRIVATE regolith::regolith regolith_dev)
+      target_link_libraries(${name} PRIVATE regolith::regolith regolith_dev CLI11::CLI11)
     endif()
   endif()
 endforeach()
