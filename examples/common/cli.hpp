@@ -228,7 +228,7 @@ class Cli {
   };
 
   /// program: the executable's name; description: what it does, the first line of --help.
-  Cli(std::string program, std::string description) : program_(program), app_(std::move(description), program) {
+  Cli(std::string program, std::string description) : program_(program), app_(wrap(description), program) {
     app_.set_help_flag("-h,--help", "print every option with its unit, default and range, then exit");
   }
   Cli(const Cli&) = delete;
@@ -304,7 +304,7 @@ class Cli {
   }
 
   /// Text printed after the options (outputs, exit codes, examples of use).
-  void footer(std::string text) { app_.footer(std::move(text)); }
+  void footer(const std::string& text) { app_.footer(wrap(text)); }
 
   /// Whether the option was on the command line (after parse).
   bool given(const std::string& name) const { return app_.count(name) > 0; }
@@ -314,7 +314,7 @@ class Cli {
   /// Parses the command line. --help prints every option and exits 0; an unknown option, a
   /// missing value or a refused value is printed to stderr and exits 2.
   void parse(int argc, const char* const* argv) {
-    std::size_t width = 0;
+    std::size_t width = std::string_view("-h,--help").size();
     for (const Option& o : options_) width = std::max(width, o.name_.size() + 1 + o.raw_->get_type_name().size());
     app_.get_formatter()->column_width(std::min<std::size_t>(width + 4, 44));
     try {
@@ -356,6 +356,26 @@ class Cli {
         "");
     o.raw_->type_name(type);
     return finish(o);
+  }
+  /// Breaks text into lines of at most 96 characters at spaces (CLI11 prints it as given).
+  static std::string wrap(const std::string& text) {
+    std::string out, line, word;
+    const auto flush_word = [&] {
+      if (word.empty()) return;
+      if (!line.empty() && line.size() + 1 + word.size() > 96) out += line + "\n", line.clear();
+      line += (line.empty() ? "" : " ") + word;
+      word.clear();
+    };
+    for (const char c : text) {
+      if (c == ' ' || c == '\n') {
+        flush_word();
+        if (c == '\n') out += line + "\n", line.clear();
+      } else {
+        word += c;
+      }
+    }
+    flush_word();
+    return out + line;
   }
   [[noreturn]] void fail_usage(const std::string& message) const {
     std::fprintf(stderr, "regolith: %s (%s --help lists every option)\n", message.c_str(), program_.c_str());
