@@ -2,6 +2,8 @@
 // vapour at the plume's nozzle-exit temperature, checks their kinetic temperature,
 // tabulates the Maxwell speed distribution, and writes a CSV histogram and a VTK
 // point cloud you can open in ParaView, and a PNG plot of the histogram (gnuplot).
+//
+// Usage: quickstart   (no options; --help says so)
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -9,7 +11,14 @@
 #include <regolith/io.hpp>
 #include <vector>
 
-int main() {
+#include "../common/cli.hpp"
+
+int main(int argc, char** argv) {
+  example::Cli cli("quickstart",
+                   "Samples 200 000 Maxwellian H2O molecules at the plume's exit state (553 K, 2779 m/s), checks "
+                   "their kinetic temperature and writes quickstart_speeds.csv, quickstart_molecules.vtk and "
+                   "quickstart_speeds.png. Exit 0 when the temperature is within 5 sigma of 553 K.");
+  cli.parse(argc, argv);
   using namespace regolith;
   const double temperature = 553.0;     // K, mean nozzle-exit temperature (plume-surface reference)
   const double mass = 29.9e-27;         // kg, H2O
