@@ -3,13 +3,22 @@
 // program writes the temperatures against time to gas_relaxation.csv, the final cell
 // fields to gas_relaxation.vtk (ParaView), a PNG plot if gnuplot is installed, and a
 // summary with the sampled collision rate against Bird's closed form.
+//
+// Usage: gas_relaxation   (no options; --help says so)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <regolith/gas.hpp>
 #include <regolith/io.hpp>
 
-int main() {
+#include "../common/cli.hpp"
+
+int main(int argc, char** argv) {
+  example::Cli cli("gas_relaxation",
+                   "DSMC relaxation of water vapour in a periodic 4 mm box (1e21 m^-3, 1500 K, internal energy 0) by "
+                   "Larsen-Borgnakke collisions; writes gas_relaxation.csv, gas_relaxation.vtk and "
+                   "gas_relaxation.png and compares the sampled collision rate with Bird's eq. 4.64.");
+  cli.parse(argc, argv);
   using namespace regolith;
   using namespace regolith::gas;
   const Mixture gas(species("H2O"));   // derived VHS set (PHYSICS-NOTES C)
