@@ -3,15 +3,24 @@
 // grains are, and the grains crossing an outlet plane 2 cm up are handed over (what the
 // ejecta ballistics would receive). Writes grain_bed.vtk (ParaView) and
 // grain_bed_departures.csv, and prints a summary.
+//
+// Usage: grain_bed   (no options; --help says so)
 #include <cstdio>
 #include <numbers>
 #include <regolith/grain.hpp>
 #include <regolith/io.hpp>
 
+#include "../common/cli.hpp"
+
 using namespace regolith;
 using namespace regolith::grain;
 
-int main() {
+int main(int argc, char** argv) {
+  example::Cli cli("grain_bed",
+                   "1600 lunar regolith grains (0.8-1.0 mm) settle for 0.04 s under lunar gravity; the top layer is "
+                   "kicked at 1.5 m/s, 45 degrees, and the grains crossing an outlet 2 cm up are handed over. Writes "
+                   "grain_bed.vtk and grain_bed_departures.csv.");
+  cli.parse(argc, argv);
   const Material regolith_grain = Material::lunar_regolith();  // 2700 kg/m^3, k = 8000 N/m, e = 0.8, mu = 0.2
   DemSettings s;
   s.domain = {Vec3(0, 0, 0), Vec3(0.02, 0.02, 0.03), {true, true, false}};
