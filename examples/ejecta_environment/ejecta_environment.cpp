@@ -12,6 +12,7 @@
 // Usage: ejecta_environment [primaries] [primary-flux.csv reference-mass-kg]
 //        ejecta_environment --accuracy-cost   (error vs run time with and without importance
 //                                              sampling -> accuracy_cost.csv, docs/accuracy-cost.md)
+//        ejecta_environment --help            (every argument with its unit, default and range)
 //   The optional CSV (columns speed_km_s, zenith_deg, azimuth_deg, flux_m2_yr, e.g. a MEM run
 //   converted to CSV) replaces the isotropic default.
 #include <cmath>
@@ -22,6 +23,8 @@
 #include <regolith/ejecta.hpp>
 #include <regolith/io.hpp>
 #include <string>
+
+#include "../common/cli.hpp"
 
 namespace ej = regolith::ejecta;
 
@@ -160,13 +163,34 @@ int accuracy_cost() {
 }
 
 int main(int argc, char** argv) {
+  std::uint64_t primaries = 200000;
+  std::string flux_csv;
+  double reference_mass = 0.0;
+  bool study = false;
+  example::Cli cli("ejecta_environment",
+                   "Secondary ejecta striking a 3 m x 4 m cylinder at the lunar south pole over one year (Gruen "
+                   "flux, isotropic primaries unless a primary-flux CSV is given).");
+  cli.option("primaries", primaries, "primary meteoroids sampled (x 8 ejecta each)").at_least(1);
+  cli.path("flux-csv", flux_csv,
+           "primary flux table replacing the isotropic default (columns speed_km_s, zenith_deg, azimuth_deg, "
+           "flux_m2_yr; e.g. a MEM run)");
+  cli.option("reference-mass", reference_mass, "the mass the table's flux is counted above", "kg")
+      .positive()
+      .default_text("none; needed with flux-csv");
+  cli.flag("--accuracy-cost", study,
+           "error vs run time with and without importance sampling -> accuracy_cost.csv (docs/accuracy-cost.md)");
+  cli.footer("Writes ejecta_{speed_m_s,zenith_rad,azimuth_rad,diameter_m,source_distance_m}.csv and PNG plots.");
+  cli.parse(argc, argv);
+  if (flux_csv.empty() != !cli.given("reference-mass")) {
+    std::fprintf(stderr, "regolith: ejecta_environment: a primary-flux CSV needs its reference mass [kg] after it\n");
+    return 2;
+  }
   try {
-    if (argc > 1 && std::string(argv[1]) == "--accuracy-cost") return accuracy_cost();
-    const std::uint64_t n = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 200000;
-    const auto s = settings(n);
-    if (argc > 3) {
-      ej::EjectaEnvironment<ej::TabulatedPrimary> env{ej::TabulatedPrimary::from_csv(argv[2], std::atof(argv[3]))};
-      return run(env, s, argv[2]);
+    if (study) return accuracy_cost();
+    const auto s = settings(primaries);
+    if (!flux_csv.empty()) {
+      ej::EjectaEnvironment<ej::TabulatedPrimary> env{ej::TabulatedPrimary::from_csv(flux_csv, reference_mass)};
+      return run(env, s, flux_csv.c_str());
     }
     const ej::EjectaEnvironment<> env;
     return run(env, s, "Gruen flux, SSP 30425 speeds at the Moon, isotropic");
