@@ -64,6 +64,9 @@ std::string value_text(T v) {
 
 namespace detail {
 
+/// A space that --help never breaks a line at (ASCII unit separator; printed as a space).
+inline constexpr char nonbreaking = '\x1f';
+
 template <class T>
 inline constexpr bool is_number = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
 
@@ -209,7 +212,10 @@ class Cli {
       if (!unit_.empty()) d += " [" + unit_ + "]";
       std::vector<std::string> notes;
       if (!default_.empty()) notes.push_back("default " + default_);
-      if (const std::string r = range_text(); !r.empty()) notes.push_back("range " + r);
+      if (std::string r = range_text(); !r.empty()) {  // a range such as [0, 1048576] stays on one line
+        std::replace(r.begin(), r.end(), ' ', detail::nonbreaking);
+        notes.push_back("range " + r);
+      }
       if (!notes.empty()) {
         d += " (" + notes[0];
         for (std::size_t k = 1; k < notes.size(); ++k) d += "; " + notes[k];
@@ -316,7 +322,9 @@ class Cli {
   void parse(int argc, const char* const* argv) {
     std::size_t width = std::string_view("-h,--help").size();
     for (const Option& o : options_) width = std::max(width, o.name_.size() + 1 + o.raw_->get_type_name().size());
-    app_.get_formatter()->column_width(std::min<std::size_t>(width + 4, 44));
+    const std::size_t column = std::min<std::size_t>(width + 4, 44);
+    app_.get_formatter()->column_width(column);
+    for (const Option& o : options_) o.raw_->description(wrap(o.raw_->get_description(), 100 - column));
     try {
       app_.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -326,7 +334,10 @@ class Cli {
       std::string listed;
       for (const auto& a : extra) listed += (listed.empty() ? "" : " ") + a;
       const bool option = extra.size() == 1 && !extra[0].empty() && extra[0][0] == '-';
-      fail_usage((option ? "unknown option " : "unexpected arguments: ") + listed);
+      fail_usage((option              ? "unknown option "
+                  : extra.size() == 1 ? "unexpected argument "
+                                      : "unexpected arguments ") +
+                 listed);
     } catch (const CLI::ParseError& e) {
       fail_usage(e.what());
     } catch (const regolith::invalid_argument& e) {
@@ -357,12 +368,13 @@ class Cli {
     o.raw_->type_name(type);
     return finish(o);
   }
-  /// Breaks text into lines of at most 96 characters at spaces (CLI11 prints it as given).
-  static std::string wrap(const std::string& text) {
+  /// Breaks text into lines of at most `columns` characters at spaces (CLI11 prints it as
+  /// given, indenting an option's further lines to its description column).
+  static std::string wrap(const std::string& text, std::size_t columns = 96) {
     std::string out, line, word;
     const auto flush_word = [&] {
       if (word.empty()) return;
-      if (!line.empty() && line.size() + 1 + word.size() > 96) out += line + "\n", line.clear();
+      if (!line.empty() && line.size() + 1 + word.size() > columns) out += line + "\n", line.clear();
       line += (line.empty() ? "" : " ") + word;
       word.clear();
     };
@@ -371,7 +383,7 @@ class Cli {
         flush_word();
         if (c == '\n') out += line + "\n", line.clear();
       } else {
-        word += c;
+        word += c == detail::nonbreaking ? ' ' : c;
       }
     }
     flush_word();
