@@ -16,7 +16,8 @@
 //
 //   gas_grain_relaxation            the reference parameters (1e7 steps of 2e-9 s: ~1 h CPU)
 //   gas_grain_relaxation --quick    500 molecules, dt 1e-7 s, to 20 ms (seconds)
-//   options: --molecules N --dt s --end s --every s --seed n --out prefix
+//   options: --molecules N --dt s --end s --every s --seed n --out prefix --sub-steps n
+//            --kick-every n --table (--help lists each with its unit, default and range)
 //
 // The gas temperature compared with the ODE is the overall one, (3 T_tr + zeta T_rot)/(3 +
 // zeta): the ODE's energy equation carries c_v = (3 + zeta)/2 k/m with zeta = 2, and the
@@ -38,6 +39,8 @@
 #include <string>
 #include <vector>
 
+#include "../common/cli.hpp"
+
 namespace {
 
 using namespace regolith;
@@ -57,47 +60,29 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "--quick") {
-      o.quick = true;
-      o.molecules = 500;
-      o.dt = 1e-7;
-      continue;
-    }
-    if (k == "--table") {
-      o.table = true;
-      continue;
-    }
-    if (i + 1 >= argc) throw invalid_argument("option " + k + " needs a value");
-    const char* v = argv[++i];
-    if (k == "--molecules")
-      o.molecules = std::atoll(v);
-    else if (k == "--dt")
-      o.dt = std::atof(v);
-    else if (k == "--end")
-      o.end = std::atof(v);
-    else if (k == "--every")
-      o.every = std::atof(v);
-    else if (k == "--seed")
-      o.seed = std::strtoull(v, nullptr, 10);
-    else if (k == "--out")
-      o.out = v;
-    else if (k == "--sub-steps")
-      o.sub_steps = std::atoi(v);
-    else if (k == "--kick-every")
-      o.kick_every = std::atoi(v);
-    else
-      throw invalid_argument(
-          "unknown option " + k +
-          " (known: --quick --molecules --dt --end --every --seed --out --sub-steps --kick-every --table)");
+  example::Cli cli("gas_grain_relaxation",
+                   "The 0D two-way gas-grain coupling check (reference section II D): one 1 um grain relaxing with a "
+                   "periodic DSMC box of N2, against the two-phase ODEs.");
+  cli.flag("--quick", o.quick, "500 molecules, dt 1e-7 s (seconds; a --molecules or --dt given wins)");
+  cli.option("--molecules", o.molecules, "simulated gas molecules")
+      .range(2, 1e8)
+      .default_text("10000; 500 with --quick");
+  cli.option("--dt", o.dt, "time step", "s").positive().default_text("2e-9; 1e-7 with --quick");
+  cli.option("--end", o.end, "end time", "s").positive();
+  cli.option("--every", o.every, "time between output rows", "s").positive();
+  cli.option("--seed", o.seed, "random seed");
+  cli.path("--out", o.out, "prefix of the output files (<out>.csv, <out>.png)");
+  cli.option("--sub-steps", o.sub_steps, "DEM steps per gas step").range(1, 1 << 20);
+  cli.option("--kick-every", o.kick_every, "kick before every n-th sub-step (0: once per gas step)").range(0, 1 << 20);
+  cli.flag("--table", o.table, "tabulated sphere coefficients (TabulatedSphere) instead of the closed forms");
+  cli.footer(
+      "Exit 0 when every quantity stays within 2 % of its total change at every output time, 1 when not, 2 on bad "
+      "arguments, 3 if the run fails.");
+  cli.parse(argc, argv);
+  if (o.quick) {
+    if (!cli.given("--molecules")) o.molecules = 500;
+    if (!cli.given("--dt")) o.dt = 1e-7;
   }
-  require_in_range("--molecules", static_cast<double>(o.molecules), 2.0, 1e8);
-  require_positive("--dt [s]", o.dt);
-  require_positive("--end [s]", o.end);
-  require_positive("--every [s]", o.every);
-  require_count("--sub-steps", o.sub_steps, 1, 1 << 20);
-  require_count("--kick-every", o.kick_every, 0, 1 << 20);
   return o;
 }
 
@@ -334,13 +319,7 @@ int run(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Options opt;
-  try {
-    opt = parse(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  }
+  const Options opt = parse(argc, argv);  // exits 2 on a bad argument
   try {
     return opt.table ? run<coupling::TabulatedSphere>(opt) : run<coupling::FreeMolecularSphere>(opt);
   } catch (const std::exception& e) {  // e.g. a regolith::numerical_error of the run
