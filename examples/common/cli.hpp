@@ -330,14 +330,24 @@ class Cli {
     } catch (const CLI::CallForHelp& e) {
       std::exit(app_.exit(e));
     } catch (const CLI::ExtrasError&) {
-      const std::vector<std::string> extra = app_.remaining(false);
-      std::string listed;
-      for (const auto& a : extra) listed += (listed.empty() ? "" : " ") + a;
-      const bool option = extra.size() == 1 && !extra[0].empty() && extra[0][0] == '-';
-      fail_usage((option              ? "unknown option "
-                  : extra.size() == 1 ? "unexpected argument "
-                                      : "unexpected arguments ") +
-                 listed);
+      std::vector<std::string> unknown, extra;  // "--bogus": an option; "4": an argument too many
+      for (const auto& a : app_.remaining(false)) (!a.empty() && a[0] == '-' ? unknown : extra).push_back(a);
+      const auto listed = [](const char* one, const char* many, const std::vector<std::string>& items) {
+        std::string s = items.size() == 1 ? one : many;
+        for (const auto& a : items) s += " " + a;
+        return s;
+      };
+      std::string message;
+      if (!unknown.empty()) message = listed("unknown option", "unknown options", unknown);
+      if (!extra.empty())
+        message += (message.empty() ? "" : "; ") + listed("unexpected argument", "unexpected arguments", extra);
+      fail_usage(message);
+    } catch (const CLI::ArgumentMismatch& e) {  // "--dt: 1 required NUM missing"
+      const std::string what = e.what(), name = what.substr(0, what.find(':'));
+      for (const Option& o : options_)
+        if (o.name_ == name && what.find(" missing") != std::string::npos)
+          fail_usage(name + " needs a value (" + o.raw_->get_type_name() + ")");
+      fail_usage(what);
     } catch (const CLI::ParseError& e) {
       fail_usage(e.what());
     } catch (const regolith::invalid_argument& e) {
