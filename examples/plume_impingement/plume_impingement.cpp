@@ -18,6 +18,7 @@
 //                          [--emitted E] [--limit 10] [--seed 2026] [--out plume]
 // S, N and E default to 6000, 1200 and 625 on the graded grid (30 ms and 6 ms of flow at its
 // 5.1e-6 s step) and to 1500, 300 and 2500 on the uniform one (the same flow times at 2e-5 s).
+// --help lists every option with its unit, default and range; a bad one exits 2, a failed run 3.
 // Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_line_r15.csv,
 // <out>_line_r35.csv, <out>_line_depth1.5.csv, <out>_line_depth3.5.csv and PNG plots.
 #include <algorithm>
@@ -33,6 +34,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "../common/cli.hpp"
+
 using namespace regolith;
 using namespace regolith::gas;
 
@@ -47,69 +50,56 @@ struct Options {
   double fine = 0.0125, coarse = 0.1, growth = 1.1;  // the graded grid's sizes [m] and growth ratio
 };
 
+constexpr double exit_radius = 0.81, exit_height = 4.0;  // reference III A [m]
+
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    const char* v = argv[i + 1];
-    if (k == "--cell")
-      o.cell = std::atof(v);
-    else if (k == "--radius")
-      o.radius = std::atof(v);
-    else if (k == "--top")
-      o.top = std::atof(v);
-    else if (k == "--steps")
-      o.steps = std::atoi(v);
-    else if (k == "--sample")
-      o.sample = std::atoi(v);
-    else if (k == "--emitted")
-      o.emitted = std::atof(v);
-    else if (k == "--limit")
-      o.limit = std::atof(v);
-    else if (k == "--seed")
-      o.seed = static_cast<std::uint64_t>(std::atoll(v));
-    else if (k == "--out")
-      o.out = v;
-    else if (k == "--grid") {
-      const std::string g = v;
-      if (g != "uniform" && g != "graded")
-        throw invalid_argument("plume_impingement: --grid '" + g + "' is neither 'uniform' nor 'graded'");
-      o.graded = g == "graded";
-    } else if (k == "--fine")
-      o.fine = std::atof(v);
-    else if (k == "--coarse")
-      o.coarse = std::atof(v);
-    else if (k == "--growth")
-      o.growth = std::atof(v);
-    else
-      throw invalid_argument("plume_impingement: unknown option '" + k + "'");
-  }
+  example::Cli cli("plume_impingement",
+                   "Stage 2 of the plume-surface model: the H2O plume from the reference's nozzle exit state 4 m "
+                   "above a diffuse 200 K surface, axisymmetric DSMC, steady-state detection then time averaging.");
+  cli.choice("--grid", o.graded, {{"graded", true}, {"uniform", false}},
+             "graded cells (fine at the ground, the exit, the axis and the lip) or uniform square cells with radial "
+             "weighting");
+  cli.option("--fine", o.fine, "graded: the finest cell", "m").positive();
+  cli.option("--coarse", o.coarse, "graded: the largest radial cell", "m").positive();
+  cli.option("--growth", o.growth, "graded: size ratio of neighbouring cells").range(1.0, 2.0);
+  cli.option("--cell", o.cell, "uniform: the cell's side; graded: the largest axial cell", "m").positive();
+  cli.option("--radius", o.radius, "domain radius", "m").positive();
+  cli.option("--top", o.top, "domain top above the ground", "m").above(exit_height);
+  cli.option("--steps", o.steps, "most steps of the transient (sampling starts once the near field is steady)")
+      .range(1, 1 << 30)
+      .default_text("6000 graded, 1500 uniform");
+  cli.option("--sample", o.sample, "steps time-averaged once steady")
+      .range(1, 1 << 30)
+      .default_text("1200 graded, 300 uniform");
+  cli.option("--emitted", o.emitted, "simulated molecules emitted per step (sets F_N)")
+      .positive()
+      .default_text("625 graded, 2500 uniform");
+  cli.option("--limit", o.limit,
+             "equilibrium limit: candidate pairs per molecule per step above which a cell is set "
+             "to equilibrium (0: pure NTC)")
+      .non_negative();
+  cli.option("--seed", o.seed, "random seed");
+  cli.path("--out", o.out, "prefix of the output files");
+  cli.footer(
+      "Writes <out>_fields.vtk, <out>_fields.csv, <out>_surface.csv, <out>_history.csv, <out>_line_*.csv and PNG "
+      "plots.");
+  cli.parse(argc, argv);
   // The same 30 ms of transient and 6 ms of sampling on either grid; 625 molecules per step is
   // the graded grid's knee (docs/accuracy-cost.md), 2500 the uniform 10 cm grid's.
   if (o.steps < 0) o.steps = o.graded ? 6000 : 1500;
   if (o.sample < 0) o.sample = o.graded ? 1200 : 300;
   if (o.emitted < 0) o.emitted = o.graded ? 625 : 2500;
-  require_positive("--cell [m]", o.cell);
-  require_positive("--radius [m]", o.radius);
-  require_positive("--emitted", o.emitted);
-  require_positive("--fine [m]", o.fine);
-  require_positive("--coarse [m]", o.coarse);
-  require_in_range("--growth", o.growth, 1.0, 2.0);
-  require_count("--steps", o.steps, 1, 1 << 30);
-  require_count("--sample", o.sample, 1, 1 << 30);
   return o;
 }
-
-constexpr double exit_radius = 0.81, exit_height = 4.0;  // reference III A [m]
 
 template <class Grid>
 int run(const Options& opt, const Grid& grid);
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const Options opt = parse(argc, argv);
-  require(exit_height < opt.top, "--top must be above the 4 m exit plane");
+int main(int argc, char** argv) try {
+  const Options opt = parse(argc, argv);  // exits 2 on a bad argument
   if (!opt.graded) {
     const int nx = static_cast<int>(std::lround(opt.top / opt.cell)),
               nr = static_cast<int>(std::lround(opt.radius / opt.cell));
@@ -129,6 +119,9 @@ int main(int argc, char** argv) {
       {.fine_size = opt.fine, .coarse_size = opt.coarse, .refine_at = {0.0, exit_radius}, .growth = opt.growth});
   return run(opt,
              GradedAxisymmetricGrid(std::move(axial), std::move(radial), GradedAxisymmetricGrid::Weighting::volume));
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "plume_impingement failed: %s\n", e.what());
+  return 3;
 }
 
 namespace {
