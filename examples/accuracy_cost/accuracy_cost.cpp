@@ -2,7 +2,8 @@
 // fine, its error measured against the finest setting run (stated per dial) or a closed form,
 // and its wall time at 1 and 2 OpenMP threads. One function per dial family, so that the gas
 // and coupling families can be added as further sections:
-//   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--dial NAME]
+//   accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--one-thread] [--dial NAME]
+//   (--help lists every option with its default and choices)
 // --dial (gas only): cells, graded, fn, graded_lean, graded_finest (only when named),
 // graded_core, graded_where, graded_dt, seed, dt, limit, weighting, vss, threads or all.
 // --quick runs smaller problems (a minute or two; the test suite runs it); the full run is what
@@ -51,6 +52,7 @@
 #include <vector>
 
 #include <sys/resource.h>
+#include "../common/cli.hpp"
 #include "../common/plume_case.hpp"
 
 using namespace regolith;
@@ -856,29 +858,20 @@ void gas_dials(const Options& o) {
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come (the runs are long)
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick")
-      o.quick = true;
-    else if (a == "--only" && i + 1 < argc)
-      o.only = argv[++i];
-    else if (a == "--out" && i + 1 < argc)
-      o.out = argv[++i];
-    else if (a == "--one-thread")
-      o.one_thread = true;
-    else if (a == "--dial" && i + 1 < argc)
-      o.gas_dial = argv[++i];
-    else {
-      std::fprintf(
-          stderr,
-          "usage: accuracy_cost [--quick] [--only grain|gas|coupling|all] [--out DIR] [--one-thread]\n"
-          "                     [--dial "
-          "cells|graded|fn|graded_lean|graded_finest|graded_finest_dt|graded_core|graded_where|graded_dt|seed|dt|limit|"
-          "weighting|vss|threads|all]"
-          " (gas)\n");
-      return 2;
-    }
-  }
+  example::Cli cli("accuracy_cost",
+                   "What accuracy costs in time: each dial of the grain (DEM) and gas (DSMC plume) simulations turned "
+                   "from coarse to fine, its error against the finest setting or a closed form, and its wall time "
+                   "at 1 and 2 threads (docs/accuracy-cost.md).");
+  cli.flag("--quick", o.quick, "smaller problems, no cache, no 2-thread timings (a minute or two; the test suite)");
+  cli.choice("--only", o.only, {"grain", "gas", "coupling", "all"}, "the dial family to run");
+  cli.path("--out", o.out, "directory of the CSV and PNG files and of the gas runs' cache");
+  cli.flag("--one-thread", o.one_thread, "skip the 2-thread timing runs (a later run fills them into the cache)");
+  cli.choice("--dial", o.gas_dial,
+             {"cells", "graded", "fn", "graded_lean", "graded_finest", "graded_finest_dt", "graded_core",
+              "graded_where", "graded_dt", "seed", "dt", "limit", "weighting", "vss", "threads", "all"},
+             "one gas dial only (graded_finest and graded_finest_dt run only when named)");
+  cli.footer("Exit 0, 1 when a check of the run fails, 2 on bad arguments.");
+  cli.parse(argc, argv);
   std::filesystem::create_directories(o.out);
   time_two_threads = !o.quick;
   const std::vector<std::pair<std::string, std::function<void(const Options&)>>> families = {

@@ -210,6 +210,7 @@ class Cli {
     Option& describe() {
       std::string d = help_;
       if (!unit_.empty()) d += " [" + unit_ + "]";
+      if (!choices_.empty()) d += "; one of " + choices_;
       std::vector<std::string> notes;
       if (!default_.empty()) notes.push_back("default " + default_);
       if (std::string r = range_text(); !r.empty()) {  // a range such as [0, 1048576] stays on one line
@@ -225,7 +226,7 @@ class Cli {
       return *this;
     }
 
-    std::string name_, help_, unit_, default_;
+    std::string name_, help_, unit_, default_, choices_;
     Kind kind_;
     bool unsigned_ = false;
     Bounds bounds_ = Bounds::none;
@@ -293,7 +294,12 @@ class Cli {
           regolith::fail("invalid " + o.label() + " = '" + r.back() + "' (valid values: " + listed + ")");
         },
         "");
-    o.raw_->type_name(names);
+    if (names.size() <= 30) {
+      o.raw_->type_name(names);
+    } else {  // a long list goes into the description: the option column stays narrow
+      o.raw_->type_name("NAME");
+      o.choices_ = listed;
+    }
     return finish(o);
   }
 
@@ -322,7 +328,7 @@ class Cli {
   void parse(int argc, const char* const* argv) {
     std::size_t width = std::string_view("-h,--help").size();
     for (const Option& o : options_) width = std::max(width, o.name_.size() + 1 + o.raw_->get_type_name().size());
-    const std::size_t column = std::min<std::size_t>(width + 4, 44);
+    const std::size_t column = std::min<std::size_t>(width + 4, 40);
     app_.get_formatter()->column_width(column);
     for (const Option& o : options_) o.raw_->description(wrap(o.raw_->get_description(), 100 - column));
     try {
