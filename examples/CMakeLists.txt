@@ -61,3 +61,39 @@ if(REGOLITH_BUILD_TESTS AND TARGET accuracy_cost)
   set_tests_properties(example_accuracy_cost PROPERTIES LABELS "examples;grain;gas"
                                                        ENVIRONMENT "REGOLITH_QUIET=1")
 endif()
+
+# The command lines (examples/common/cli.hpp): --help lists every option with its unit, default
+# and range (no float noise: 0.0125, 1e8) and exits 0 without running; an unknown option, a
+# value that is no number, a value outside its range and an unknown choice are refused by name
+# with exit code 2 before anything runs. check_command_line.cmake checks code and output.
+if(REGOLITH_BUILD_TESTS)
+  function(regolith_cli_test name program exit_code match)  # further arguments: the command line
+    string(JOIN "|" arguments ${ARGN})
+    add_test(NAME cli_${name}
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:${program}> "-DARGUMENTS=${arguments}"
+                     -DEXIT_CODE=${exit_code} "-DMATCH=${match}" "-DREFUSE=000000[1-9]|99999[0-9]"
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_command_line.cmake)
+    set_tests_properties(cli_${name} PROPERTIES LABELS "examples;cli" ENVIRONMENT "REGOLITH_QUIET=1")
+  endfunction()
+  regolith_cli_test(quickstart_help quickstart 0 "Usage: quickstart \\[OPTIONS\\]" --help)
+  regolith_cli_test(quickstart_unknown quickstart 2 "regolith: unknown option --bogus" --bogus)
+  regolith_cli_test(grain_bed_extra grain_bed 2 "regolith: unexpected argument 3" 3)
+  regolith_cli_test(gas_grain_relaxation_help gas_grain_relaxation 0
+                    "--dt NUM +time step \\[s\\] \\(default 2e-9; 1e-7 with --quick; range > 0\\)" --help)
+  regolith_cli_test(gas_grain_relaxation_not_a_number gas_grain_relaxation 2
+                    "regolith: invalid --dt \\[s\\] = 'abc' \\(valid range: a number > 0\\)" --dt abc)
+  regolith_cli_test(gas_grain_relaxation_range gas_grain_relaxation 2
+                    "regolith: invalid --sub-steps = 0 \\(valid range: \\[1, 1048576\\]\\)" --sub-steps 0)
+  regolith_cli_test(plume_impingement_help plume_impingement 0
+                    "--fine NUM +graded: the finest cell \\[m\\] \\(default 0.0125; range > 0\\)" --help)
+  regolith_cli_test(plume_impingement_range plume_impingement 2
+                    "regolith: invalid --growth = 3 \\(valid range: \\[1, 2\\]\\)" --growth 3)
+  regolith_cli_test(plume_impingement_choice plume_impingement 2
+                    "regolith: invalid --grid = 'hex' \\(valid values: graded, uniform\\)" --grid hex)
+  regolith_cli_test(ejecta_environment_help ejecta_environment 0 "primaries INT +primary meteoroids sampled" --help)
+  regolith_cli_test(ejecta_environment_not_a_number ejecta_environment 2
+                    "regolith: invalid primaries = '2e5x' \\(valid range: an integer >= 1\\)" 2e5x)
+  regolith_cli_test(accuracy_cost_help accuracy_cost 0 "--only grain\\|gas\\|coupling\\|all" --help)
+  regolith_cli_test(accuracy_cost_choice accuracy_cost 2 "regolith: invalid --dial = 'cell' \\(valid values: cells, "
+                    --dial cell)
+endif()
