@@ -64,6 +64,9 @@ std::string value_text(T v) {
 
 namespace detail {
 
+/// A space that --help never breaks a line at (ASCII unit separator; printed as a space).
+inline constexpr char nonbreaking = '\x1f';
+
 template <class T>
 inline constexpr bool is_number = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
 
@@ -207,9 +210,13 @@ class Cli {
     Option& describe() {
       std::string d = help_;
       if (!unit_.empty()) d += " [" + unit_ + "]";
+      if (!choices_.empty()) d += "; one of " + choices_;
       std::vector<std::string> notes;
       if (!default_.empty()) notes.push_back("default " + default_);
-      if (const std::string r = range_text(); !r.empty()) notes.push_back("range " + r);
+      if (std::string r = range_text(); !r.empty()) {  // a range such as [0, 1048576] stays on one line
+        std::replace(r.begin(), r.end(), ' ', detail::nonbreaking);
+        notes.push_back("range " + r);
+      }
       if (!notes.empty()) {
         d += " (" + notes[0];
         for (std::size_t k = 1; k < notes.size(); ++k) d += "; " + notes[k];
@@ -219,7 +226,7 @@ class Cli {
       return *this;
     }
 
-    std::string name_, help_, unit_, default_;
+    std::string name_, help_, unit_, default_, choices_;
     Kind kind_;
     bool unsigned_ = false;
     Bounds bounds_ = Bounds::none;
@@ -228,7 +235,7 @@ class Cli {
   };
 
   /// program: the executable's name; description: what it does, the first line of --help.
-  Cli(std::string program, std::string description) : program_(program), app_(std::move(description), program) {
+  Cli(std::string program, std::string description) : program_(program), app_(wrap(description), program) {
     app_.set_help_flag("-h,--help", "print every option with its unit, default and range, then exit");
   }
   Cli(const Cli&) = delete;
@@ -287,7 +294,12 @@ class Cli {
           regolith::fail("invalid " + o.label() + " = '" + r.back() + "' (valid values: " + listed + ")");
         },
         "");
-    o.raw_->type_name(names);
+    if (names.size() <= 30) {
+      o.raw_->type_name(names);
+    } else {  // a long list goes into the description: the option column stays narrow
+      o.raw_->type_name("NAME");
+      o.choices_ = listed;
+    }
     return finish(o);
   }
 
@@ -304,7 +316,7 @@ class Cli {
   }
 
   /// Text printed after the options (outputs, exit codes, examples of use).
-  void footer(std::string text) { app_.footer(std::move(text)); }
+  void footer(const std::string& text) { app_.footer(wrap(text)); }
 
   /// Whether the option was on the command line (after parse).
   bool given(const std::string& name) const { return app_.count(name) > 0; }
@@ -314,19 +326,34 @@ class Cli {
   /// Parses the command line. --help prints every option and exits 0; an unknown option, a
   /// missing value or a refused value is printed to stderr and exits 2.
   void parse(int argc, const char* const* argv) {
-    std::size_t width = 0;
+    std::size_t width = std::string_view("-h,--help").size();
     for (const Option& o : options_) width = std::max(width, o.name_.size() + 1 + o.raw_->get_type_name().size());
-    app_.get_formatter()->column_width(std::min<std::size_t>(width + 4, 44));
+    const std::size_t column = std::min<std::size_t>(width + 4, 40);
+    app_.get_formatter()->column_width(column);
+    for (const Option& o : options_) o.raw_->description(wrap(o.raw_->get_description(), 100 - column));
     try {
       app_.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
       std::exit(app_.exit(e));
     } catch (const CLI::ExtrasError&) {
-      const std::vector<std::string> extra = app_.remaining(false);
-      std::string listed;
-      for (const auto& a : extra) listed += (listed.empty() ? "" : " ") + a;
-      const bool option = extra.size() == 1 && !extra[0].empty() && extra[0][0] == '-';
-      fail_usage((option ? "unknown option " : "unexpected arguments: ") + listed);
+      std::vector<std::string> unknown, extra;  // "--bogus": an option; "4": an argument too many
+      for (const auto& a : app_.remaining(false)) (!a.empty() && a[0] == '-' ? unknown : extra).push_back(a);
+      const auto listed = [](const char* one, const char* many, const std::vector<std::string>& items) {
+        std::string s = items.size() == 1 ? one : many;
+        for (const auto& a : items) s += " " + a;
+        return s;
+      };
+      std::string message;
+      if (!unknown.empty()) message = listed("unknown option", "unknown options", unknown);
+      if (!extra.empty())
+        message += (message.empty() ? "" : "; ") + listed("unexpected argument", "unexpected arguments", extra);
+      fail_usage(message);
+    } catch (const CLI::ArgumentMismatch& e) {  // "--dt: 1 required NUM missing"
+      const std::string what = e.what(), name = what.substr(0, what.find(':'));
+      for (const Option& o : options_)
+        if (o.name_ == name && what.find(" missing") != std::string::npos)
+          fail_usage(name + " needs a value (" + o.raw_->get_type_name() + ")");
+      fail_usage(what);
     } catch (const CLI::ParseError& e) {
       fail_usage(e.what());
     } catch (const regolith::invalid_argument& e) {
@@ -356,6 +383,27 @@ class Cli {
         "");
     o.raw_->type_name(type);
     return finish(o);
+  }
+  /// Breaks text into lines of at most `columns` characters at spaces (CLI11 prints it as
+  /// given, indenting an option's further lines to its description column).
+  static std::string wrap(const std::string& text, std::size_t columns = 96) {
+    std::string out, line, word;
+    const auto flush_word = [&] {
+      if (word.empty()) return;
+      if (!line.empty() && line.size() + 1 + word.size() > columns) out += line + "\n", line.clear();
+      line += (line.empty() ? "" : " ") + word;
+      word.clear();
+    };
+    for (const char c : text) {
+      if (c == ' ' || c == '\n') {
+        flush_word();
+        if (c == '\n') out += line + "\n", line.clear();
+      } else {
+        word += c == detail::nonbreaking ? ' ' : c;
+      }
+    }
+    flush_word();
+    return out + line;
   }
   [[noreturn]] void fail_usage(const std::string& message) const {
     std::fprintf(stderr, "regolith: %s (%s --help lists every option)\n", message.c_str(), program_.c_str());
