@@ -97,3 +97,15 @@ if(REGOLITH_BUILD_TESTS)
   regolith_cli_test(accuracy_cost_choice accuracy_cost 2 "regolith: invalid --dial = 'cell' \\(valid values: cells, "
                     --dial cell)
 endif()
+
+# The smallest two-way scene: the program docs/scene-assembly.md shows, run in its quick form
+# (the mass ledger must close), and the document checked to show the file as it is.
+if(REGOLITH_BUILD_TESTS)
+  add_test(NAME example_minimal_scene COMMAND minimal_scene WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(example_minimal_scene PROPERTIES LABELS "scene;examples" ENVIRONMENT "REGOLITH_QUIET=1")
+  add_test(NAME docs_minimal_scene
+           COMMAND ${CMAKE_COMMAND} -DDOC=${PROJECT_SOURCE_DIR}/docs/scene-assembly.md
+                   -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/minimal_scene/minimal_scene.cpp
+                   -P ${PROJECT_SOURCE_DIR}/cmake/check-doc-snippet.cmake)
+  set_tests_properties(docs_minimal_scene PROPERTIES LABELS "docs")
+endif()

@@ -1,23 +1,11 @@
-// The landing dust spray end to end (Bajpai et al. 2024, sections II F-H and III):
-// a water-vapour plume from the reference's nozzle exit state 4 m above a 200 K diffuse ground
-// (stage 2); the ground eroded by Metzger's power law (eq. 26) driven by the dynamic pressure
-// 10 cm above it (eq. 28) and calibrated to the Apollo rate (eq. 27: 0.64 kg/s at 4 m); the
-// eroded grains (1 mm, Table II contacts, lunar gravity) carried and heated by the frozen gas
-// (stage 3), the gas updated by them (stage 4, two-way) and the grains again in the updated gas
-// (stage 5); grains leaving the 36 m domain fly on to where they land and to a 3 m x 4 m
-// cylinder 100 m away. The case (scene::PlumeCase) declares the frame, the ground, the nozzle
-// and the resolution once; the gas and the grains are built from it.
-//
-// The default is the reference's case made small enough to run in minutes on 2 cores: 10 cm
-// cells, 2500 molecules emitted per step, parcels of W real grains so that ~1-2 thousand
-// grains fly at once. --scale s refines it (cells / s, molecules x s^2, W / s^3). --grid graded
-// puts fine cells at the ground, the exit plane, the axis and the lip (docs/accuracy-cost.md).
-// --quick: a small plume and short stages (seconds; the test suite runs it). --help lists
-// every option with its unit, default and range. Writes <out>_stage3.vtk and <out>_stage5.vtk
-// (gas and grains in the meridian plane), <out>_trajectories.vtp and _3d.vtp, <out>_erosion.csv,
-// <out>_history.csv, <out>_lines_*.csv (the reference's extraction lines), <out>_crossings*.csv,
-// <out>_outflow.csv, <out>_deposition*.csv, <out>_asset*.csv and PNG plots (docs/plume-surface.md
-// describes each). Exit 0, 1 if the mass ledger does not close, 2 on bad arguments, 3 on failure.
+// The landing dust spray end to end (Bajpai et al. 2024, sections II F-H and III): a water-vapour
+// plume 4 m above a 200 K ground (stage 2); the ground eroded by eq. 26 on eq. 28's load,
+// calibrated to eq. 27; 1 mm grains carried and heated by the frozen gas (stage 3), the gas
+// updated by them (stage 4, two-way), the grains again (stage 5); departing grains flown on to
+// where they land and to an asset 100 m away. scene::PlumeCase declares the frame, ground,
+// nozzle and cells once. The default runs in minutes on 2 cores (10 cm cells; --scale s
+// refines it); --quick in seconds; --help lists every option. Outputs: docs/plume-surface.md.
+// Exit 0, 1 if the mass ledger does not close, 2 on bad arguments, 3 on failure.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,14 +68,6 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-// Diameters by number: one size, or Carrier's distribution truncated to the reference's 0.1-5 mm.
-struct Sizes {
-  bool carrier = false;
-  double diameter = 1e-3;
-  ejecta::RegolithSizeDistribution carrier_psd = ejecta::RegolithSizeDistribution();
-  double operator()(Rng& rng) const { return carrier ? carrier_psd.sample_by_number(rng, 1e-4, 5e-3) : diameter; }
-};
-
 template <class Grid, bool Contacts, bool TwoWay, bool Heat>
 int run(const Options& o) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -98,25 +78,20 @@ int run(const Options& o) {
   using HeatT = std::conditional_t<Heat, coupling::WithHeat, coupling::NoHeat>;
   using Scheme = std::conditional_t<TwoWay, coupling::TwoWay<HeatT>, coupling::OneWay<HeatT>>;
   // W: ~1500 simulated grains aloft at 0.64 kg/s over a ~1 s stay.
-  const double d_ref = o.carrier ? 1e-3 : o.diameter;
-  const double m_ref = mat.density * std::numbers::pi / 6.0 * d_ref * d_ref * d_ref;
+  const scene::GrainSizes sizes{.carrier = o.carrier, .diameter = o.diameter};
+  const double m_ref = mat.density * std::numbers::pi / 6.0 * std::pow(sizes.typical(), 3);
   const double w =
       o.weight > 0 ? o.weight
                    : std::max(1.0, std::round(0.64 / (m_ref * 1500.0 * std::pow(o.scale, 3)) * (o.quick ? 0.2 : 1.0)));
-  scene::Erosion<erosion::PowerLaw<>, Sizes> ero{.law = {.coefficient = 1.0}, .sizes = {o.carrier, o.diameter}};
-  ero.injector = {.grain_density = mat.density, .parcel_weight = w, .rotation = o.rotation, .seed = o.seed};
+  scene::Erosion<erosion::PowerLaw<>, scene::GrainSizes> ero{.law = {.coefficient = 1.0}, .sizes = sizes};
+  ero.injector = {.grain_density = mat.density, .rotation = o.rotation, .seed = o.seed};
   ero.erosion_radius = std::min(10.0, pc.domain.radius);
   ero.calibrate_at_height = pc.hover;
-  scene::HandOffSettings hs{.frame = pc.frame()};
-  hs.deposition = {.distance_min = pc.domain.radius, .distance_max = 1e4, .distance_bins = 30};
-  hs.deposition.diameter_edges = o.carrier ? std::vector<double>{1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3}
-                                           : std::vector<double>{0.5 * o.diameter, 2.0 * o.diameter};
-  hs.asset = scene::AssetPlacement{};  // a 3 m radius, 4 m tall cylinder 100 m away
   Scheme scheme;
-  scheme.settings.parcel_weight = w;
   scheme.settings.kick_every = 0;  // one kick per gas step (eqs. 6-7 with the DSMC step)
-  scene::PlumeSurface sc(pc.gas<Grid>(), pc.dem<Law, Grid>(mat, o.carrier ? 1e-4 : o.diameter), scheme, ero,
-                         scene::BallisticHandOff(hs), pc.frame());
+  scene::PlumeSurface sc(pc.gas<Grid>(), pc.dem<Law, Grid>(mat, sizes.smallest()), scheme, ero,
+                         scene::BallisticHandOff(pc.hand_off(sizes.bins())),
+                         scene::SceneSettings{.parcel_weight = w, .frame = pc.frame()});
   const auto& grid = sc.gas().grid();
   std::printf(
       "plume_surface: %s plume, %s grid %d x %d cells, dt = %.1e s, F_N = %.3e; W = %.0f, contacts %s "
@@ -125,59 +100,17 @@ int run(const Options& o) {
       sc.gas().settings().time_step, sc.gas().settings().weight, w, Contacts ? "on" : "off", o.restitution,
       TwoWay ? "two-way" : "one-way", Heat ? "on" : "off", o.rotation ? "on" : "off", sc.dem().time_step());
   const std::vector<double> radii = pc.domain.radius > 35.0 ? std::vector<double>{15.0, 35.0} : std::vector{15.0};
-  scene::SprayWatch watch{scene::RadialCrossings({.radii = radii, .weight = sc.parcel_weight()}),
-                          scene::HeightProfile({.lofted_height = 0.01}),
-                          scene::TrajectoryRecorder({.max_lines = 200, .id_stride = 25, .every = 50})};
+  auto watch = scene::SprayWatch::for_scene(sc, radii);
   sc.set_observer(std::ref(watch));
 
   const long long k = o.graded ? std::lround(0.0125 / pc.graded.fine * 4.0) : 1;  // gas steps per 2e-5 s
-  const scene::Stages st = o.quick ? scene::Stages::quick() : scene::Stages::plume_surface(o.scale, k);
-  if (!o.resume_plume.empty())
-    sc.resume_plume(o.resume_plume);
-  else
-    sc.run_plume(st.plume);
-  if (!o.save_plume.empty()) sc.save_plume(o.save_plume);
-  scene::print_stage_report(stdout, sc.report(2), w);
-  std::printf("erosion: power law K = %.4e s/m calibrated to eq. 27 at %.1f m (%.4f kg/s over r < %.0f m)\n",
-              sc.report(2).erosion_coefficient, pc.hover, sc.report(2).erosion_rate, ero.erosion_radius);
-  for (const int s : {3, 4, 5}) {
-    if (s == 3) sc.run_grains(st.grains);
-    if (s == 4) sc.run_two_way(st.two_way);
-    if (s == 5) sc.run_grains_again(st.grains_again);
-    scene::print_stage_report(stdout, sc.report(s), w);
-  }
-
-  const std::string out = o.out;
-  const double thickness = o.graded ? pc.graded.axial : pc.uniform.size;
-  scene::write_meridian_vtk(out + "_stage3.vtk", grid, sc.plume_field(), &sc.grain_phase(3), thickness);
-  scene::write_meridian_vtk(out + "_stage5.vtk", grid, sc.current_field(), &sc.grain_phase(5), thickness);
-  watch.write(out);
-  sc.outflow().write_csv(out + "_outflow.csv", 0.0, sc.dem().time());
-  scene::write_history_csv(out + "_history.csv", sc);
-  scene::write_erosion_csv(out + "_erosion.csv", sc);
-  double peak_ur15 = 0.0;
-  using Line = scene::ExtractionLine;
-  for (const double r : radii) {
-    const auto line = Line::sample(Line::Kind::vertical, r, pc.hover, grid, sc.current_field(), sc.grain_phase(5));
-    const std::string csv = out + "_lines_r" + std::to_string(static_cast<int>(r)) + ".csv";
-    line.write_csv(csv);
-    scene::plot_vertical_line(line, csv, out + "_line_r" + std::to_string(static_cast<int>(r)) + ".png");
-    if (r == 15.0) peak_ur15 = line.peak_grain_radial_velocity();
-  }
-  for (const char* depth : {"1.5", "3.5"})
-    Line::sample(Line::Kind::horizontal, std::stod(depth), pc.hover, grid, sc.current_field(), sc.grain_phase(5))
-        .write_csv(out + "_lines_depth" + depth + ".csv");
-  const auto& ho = sc.hand_off();
-  ho.deposition().write_csv(out + "_deposition.csv");
-  ho.deposition().write_profile_csv(out + "_deposition_profile.csv");
-  ho.deposition().plot_profile(out + "_deposition_profile.csv", out + "_deposition.png");
-  const double departed = sc.mass_ledger().departed;
-  const double grain_time = sc.report(3).simulated_time + sc.report(5).simulated_time;
-  if (departed > 0.0) {  // the asset's files are per kg departed
-    ho.spray().write_summary_csv(out + "_asset.csv", departed / grain_time, departed);
-    ho.spray().write_histograms_csv(out + "_asset_histograms.csv", departed / grain_time, departed);
-  }
-  scene::plot_erosion_and_history(sc, out + "_erosion.csv", out + "_history.csv", out);
+  if (!o.resume_plume.empty()) sc.resume_plume(o.resume_plume);
+  sc.run(o.quick ? scene::Stages::quick() : scene::Stages::plume_surface(o.scale, k), [&](const auto& r) {
+    scene::print_stage_report(stdout, r, w);
+    if (r.stage == 2 && !o.save_plume.empty()) sc.save_plume(o.save_plume);
+  });
+  const double peak_ur15 =
+      scene::write_plume_surface_outputs(sc, watch, o.out, o.graded ? pc.graded.axial : pc.uniform.size, pc.hover);
   const bool closes = scene::print_spray_summary(stdout, sc, watch, pc.hover, peak_ur15);
   std::printf("  wall time              %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -9,3 +9,4 @@
 #include "regolith/scene/outputs.hpp"
 #include "regolith/scene/plume_case.hpp"
 #include "regolith/scene/plume_surface.hpp"
+#include "regolith/scene/stages.hpp"

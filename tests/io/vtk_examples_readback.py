@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Runs an example program in a fresh directory and reads every VTK file it wrote with VTK's
-own legacy reader (python3-vtk9), as ParaView would: the reader must report no error, find
-every array the file declares (a non-finite value makes VTK's reader stop and drop the
-arrays after it), and every value must be finite.
+own readers (python3-vtk9), as ParaView would: legacy .vtk files with the legacy reader, XML
+PolyData .vtp files (binary appended arrays) with vtkXMLPolyDataReader. The reader must report
+no error, find every array the file declares (a non-finite value makes VTK's legacy reader stop
+and drop the arrays after it), and every value must be finite.
 
 Usage: vtk_examples_readback.py <directory> <example executable> [arguments...]
 Exit 77 (ctest SKIP_RETURN_CODE) when the vtk module is not installed.
@@ -17,14 +18,25 @@ import sys
 try:
     from vtkmodules.vtkCommonCore import vtkCommand
     from vtkmodules.vtkIOLegacy import vtkGenericDataObjectReader
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 except ImportError:
     print("vtk_examples_readback: python3 has no vtk module (Debian: python3-vtk9); skipped")
     sys.exit(77)
 
 
 def declared_arrays(path):
-    """Names of the SCALARS and VECTORS arrays the file declares, from its text."""
+    """Names of the arrays the file declares: SCALARS and VECTORS lines of a legacy file, the
+    Name attributes of the DataArray elements in a .vtp file's XML header."""
     names = []
+    if path.endswith(".vtp"):
+        with open(path, "rb") as f:
+            header = f.read().split(b"<AppendedData", 1)[0].decode("ascii", errors="replace")
+        for piece in header.split("<DataArray")[1:]:
+            if 'Name="' in piece.split("/>", 1)[0]:
+                name = piece.split('Name="', 1)[1].split('"', 1)[0]
+                if name not in ("connectivity", "offsets"):
+                    names.append(name)
+        return names
     with open(path, "r", encoding="ascii", errors="replace") as f:
         for line in f:
             words = line.split()
@@ -35,12 +47,14 @@ def declared_arrays(path):
 
 def check(path):
     errors = []
-    reader = vtkGenericDataObjectReader()
+    xml = path.endswith(".vtp")
+    reader = vtkXMLPolyDataReader() if xml else vtkGenericDataObjectReader()
     reported = []
     reader.AddObserver(vtkCommand.ErrorEvent, lambda obj, event: reported.append(event))
     reader.SetFileName(path)
-    reader.ReadAllScalarsOn()
-    reader.ReadAllVectorsOn()
+    if not xml:
+        reader.ReadAllScalarsOn()
+        reader.ReadAllVectorsOn()
     reader.Update()
     data = reader.GetOutput()
     name = os.path.basename(path)
@@ -78,7 +92,7 @@ def main():
     if run.returncode != 0:
         print(f"vtk_examples_readback: {command[0]} exited with {run.returncode}")
         return 1
-    files = sorted(glob.glob(os.path.join(directory, "*.vtk")))
+    files = sorted(glob.glob(os.path.join(directory, "*.vtk")) + glob.glob(os.path.join(directory, "*.vtp")))
     if not files:
         print(f"vtk_examples_readback: {command[0]} wrote no .vtk file")
         return 1

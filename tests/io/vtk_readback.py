@@ -12,12 +12,18 @@ import sys
 
 try:
     from vtkmodules.vtkIOLegacy import vtkGenericDataObjectReader
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 except ImportError:
     print("vtk_readback: python3 has no vtk module (Debian: python3-vtk9); skipped")
     sys.exit(77)
 
 
 def read(path):
+    if path.endswith(".vtp"):  # XML PolyData, binary appended arrays
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(path)
+        reader.Update()
+        return reader.GetOutput()
     reader = vtkGenericDataObjectReader()
     reader.SetFileName(path)
     reader.ReadAllScalarsOn()
@@ -26,7 +32,7 @@ def read(path):
     return reader.GetOutput()
 
 
-def check_file(directory, name, points, cells, arrays):
+def check_file(directory, name, points, cells, arrays, tolerance=1e-9):
     errors = []
     data = read(os.path.join(directory, name))
     if data is None:
@@ -37,7 +43,7 @@ def check_file(directory, name, points, cells, arrays):
         errors.append(f"{name}: {data.GetNumberOfCells()} cells, expected {cells}")
     for array_name, where, components, values in arrays:
         attributes = data.GetCellData() if where == "cell" else data.GetPointData()
-        a = attributes.GetArray(array_name)
+        a = data.GetPoints().GetData() if array_name == "points" else attributes.GetArray(array_name)
         if a is None:
             errors.append(f"{name}: array '{array_name}' ({where} data) is missing")
             continue
@@ -49,8 +55,11 @@ def check_file(directory, name, points, cells, arrays):
                           f"{len(values) // components}")
             continue
         for k, expected in enumerate(values):
-            got = a.GetComponent(k // components, k % components)
-            if abs(got - expected) > 1e-9 * max(abs(expected), 1e-300) and got != expected:
+            if array_name == "points":  # the coordinates, compared as an array
+                got = data.GetPoint(k // 3)[k % 3]
+            else:
+                got = a.GetComponent(k // components, k % components)
+            if abs(got - expected) > tolerance * max(abs(expected), 1e-300) and got != expected:
                 errors.append(f"{name}: '{array_name}'[{k}] = {got!r}, expected {expected!r}")
                 break
     return errors
@@ -67,17 +76,18 @@ def main():
         for line in manifest:
             words = line.split()
             if words[0] == "file":
-                files.append((words[1], int(words[2]), int(words[3]), []))
+                tolerance = float(words[4]) if len(words) > 4 else 1e-9
+                files.append((words[1], int(words[2]), int(words[3]), [], tolerance))
             elif words[0] == "array":
                 files[-1][3].append((words[1], words[2], int(words[3]), [float(x) for x in words[4:]]))
     errors = []
-    for name, points, cells, arrays in files:
-        errors += check_file(directory, name, points, cells, arrays)
+    for name, points, cells, arrays, tolerance in files:
+        errors += check_file(directory, name, points, cells, arrays, tolerance)
     # The check itself must see the failure it guards against: a "nan" in the first array
     # makes VTK's reader drop that array's values and every array after it.
     from vtkmodules.vtkCommonCore import vtkObject
     vtkObject.GlobalWarningDisplayOff()  # the reader's complaints about the nan are expected
-    name, points, cells, arrays = files[1]
+    name, points, cells, arrays, tolerance = files[1]
     with open(os.path.join(directory, name)) as f:
         text = f.read()
     first = text.index("LOOKUP_TABLE default\n") + len("LOOKUP_TABLE default\n")

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <numbers>
 #include <regolith/io/vtk.hpp>
+#include <regolith/io/vtk_xml.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 using namespace regolith;
@@ -16,8 +18,9 @@ namespace {
 struct Manifest {
   std::ofstream out;
   explicit Manifest(const std::string& path) : out(path) { out.precision(17); }
-  void file(const std::string& name, long points, long cells) {
-    out << "file " << name << ' ' << points << ' ' << cells << '\n';
+  /// `tolerance`: the relative error allowed in every value (Float32 files: ~6e-8).
+  void file(const std::string& name, long points, long cells, double tolerance = 1e-9) {
+    out << "file " << name << ' ' << points << ' ' << cells << ' ' << tolerance << '\n';
   }
   void arrays(const char* where, const io::VtkFields& f) {
     for (const auto& [name, v] : f.scalars) {
@@ -104,6 +107,28 @@ int main(int argc, char** argv) {
                             {{Vec3(0, 0, 0), Vec3(1, 0, 0)}, {Vec3(0, 1, 0), Vec3(0, 2, 0), Vec3(0, 3, 1)}},
                             "regolith test: polylines");
     m.file("polylines.vtk", 5, 2);
+  }
+  {  // Polylines as XML PolyData with appended raw binary arrays, in both precisions: the points'
+     // coordinates (as a "points" array), one value per line and per point
+    const std::vector<std::vector<Vec3>> lines{{Vec3(0.1, 0, -2), Vec3(1, 1e-3, 0)},
+                                               {Vec3(0, 1, 0), Vec3(0, 2, 0), Vec3(std::numbers::pi, 3, 1e5)}};
+    const auto per_line = io::VtkFields{}.scalar("id", {7, 11}).scalar("diameter_m", {1e-3, 2.5e-4});
+    Array3X v(3, 5);
+    for (int i = 0; i < 5; ++i) v.col(i) << 1.5 * i, -2.0 * i, 1.0 / (i + 1);
+    const auto per_point = io::VtkFields{}.scalar("time_s", {0, 1e-3, 0, 2e-3, 4e-3}).vector("velocity", v);
+    std::vector<double> xyz;
+    for (const auto& l : lines)
+      for (const auto& p : l) xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
+    Array3X points = Eigen::Map<const Array3X>(xyz.data(), 3, 5);
+    const auto with_points = io::VtkFields(per_point).vector("points", points);
+    for (const auto& [name, precision, tolerance] :
+         {std::tuple{"polylines_double.vtp", io::Precision::double_, 1e-15},
+          std::tuple{"polylines_single.vtp", io::Precision::single, 1.2e-7}}) {
+      io::write_vtp_polylines((dir / name).string(), lines, per_line, per_point, precision);
+      m.file(name, 5, 2, tolerance);
+      m.arrays("cell", per_line);
+      m.arrays("point", with_points);
+    }
   }
   return 0;
 }

@@ -227,6 +227,19 @@ struct SprayWatch {
   std::array<double, 6> start{}, end{};  ///< grain time [s] at the first and last observation of stage k
   std::array<bool, 6> seen{};
 
+  /// The statistics of a scene's spray: crossings of the cylinders `radii` [m] counted with
+  /// the scene's W, heights and trajectories above the scene's ground.
+  template <class Scene>
+  [[nodiscard]] static SprayWatch for_scene(const Scene& sc, std::vector<double> radii,
+                                            TrajectorySettings paths = {.max_lines = 200, .id_stride = 25, .every = 50},
+                                            double lofted_height = 0.01) {
+    paths.ground = sc.frame().ground;
+    return SprayWatch{
+        RadialCrossings({.radii = std::move(radii), .weight = sc.parcel_weight(), .ground = sc.frame().ground}),
+        HeightProfile({.ground = sc.frame().ground, .lofted_height = lofted_height}),
+        TrajectoryRecorder(std::move(paths))};
+  }
+
   template <class Scene>
   void operator()(const Scene& sc, int stage) {
     crossings.observe(sc.dem());
@@ -299,24 +312,31 @@ inline void print_stage_report(std::FILE* out, const StageReport& r, double parc
   if (r.resumed) {
     std::fprintf(out, "stage %d: resumed from a checkpoint at step %lld (%.1f ms simulated), %.0f molecules\n", k,
                  r.steps, 1e3 * r.simulated_time, r.molecules);
+    if (std::isfinite(r.erosion_coefficient))
+      std::fprintf(out, "erosion: the law's coefficient K = %.4e, %.4f kg/s over the eroding rings\n",
+                   r.erosion_coefficient, r.erosion_rate);
     return;
   }
   if (!r.ran) {
     std::fprintf(out, "stage %d: absent (one-way coupling)\n", k);
     return;
   }
-  if (k == 2 || k == 4)
+  if (k == 2 || k == 4) {
     std::fprintf(out,
                  "stage %d: %s after %lld of %lld steps, %.1f ms simulated, %.1f s wall; %.0f molecules, %lld grains\n",
                  k, r.steady ? "steady" : "NOT steady (max steps reached)", r.transient_steps, r.steps,
                  1e3 * r.simulated_time, r.wall_seconds, r.molecules, r.grains);
-  else
-    std::fprintf(out,
-                 "stage %d: %s after %lld of %lld intervals, %.1f ms simulated, %.1f s wall; %lld grains (%.3g real), "
-                 "grain kinetic energy %.3g J; released %.3f kg/s, departed %.3f kg/s over the last balance window\n",
-                 k, r.steady ? "steady" : "NOT steady (max time reached)", r.transient_steps, r.steps,
-                 1e3 * r.simulated_time, r.wall_seconds, r.grains, parcel_weight * static_cast<double>(r.grains),
-                 r.grain_kinetic_energy, r.release_rate, r.departure_rate);
+    if (k == 2 && std::isfinite(r.erosion_coefficient))
+      std::fprintf(out, "erosion: the law's coefficient K = %.4e, %.4f kg/s over the eroding rings\n",
+                   r.erosion_coefficient, r.erosion_rate);
+    return;
+  }
+  std::fprintf(out,
+               "stage %d: %s after %lld of %lld intervals, %.1f ms simulated, %.1f s wall; %lld grains (%.3g real), "
+               "grain kinetic energy %.3g J; released %.3f kg/s, departed %.3f kg/s over the last balance window\n",
+               k, r.steady ? "steady" : "NOT steady (max time reached)", r.transient_steps, r.steps,
+               1e3 * r.simulated_time, r.wall_seconds, r.grains, parcel_weight * static_cast<double>(r.grains),
+               r.grain_kinetic_energy, r.release_rate, r.departure_rate);
 }
 
 /// Prints the run's summary: the erosion rate, the mass ledger, the crossings of the first
@@ -362,6 +382,53 @@ bool print_spray_summary(std::FILE* out, const Scene& sc, const SprayWatch& watc
   }
   return ml.released_grains == ml.in_domain_grains + ml.departed_grains &&
          std::abs(ml.imbalance()) <= 1e-9 * std::max(ml.released, 1e-300);
+}
+
+/// Every file of a finished plume-surface run under `prefix` (the example's outputs, listed in
+/// docs/plume-surface.md): the stage-3 and stage-5 fields with their grain phases in the
+/// meridian plane (cells `thickness` [m] deep), the spray statistics, the outflow, the history,
+/// the erosion profile, the extraction lines (vertical at each crossing radius inside the
+/// domain, horizontal 1.5 and 3.5 m below the exit at `hover` [m]), the deposition and the
+/// asset's spray (when grains departed), and the plots. Returns the peak grain radial velocity
+/// on the first vertical line (stage 5) [m/s].
+template <class Scene>
+double write_plume_surface_outputs(const Scene& sc, const SprayWatch& watch, const std::string& prefix,
+                                   double thickness, double hover) {
+  const auto& grid = sc.gas().grid();
+  write_meridian_vtk(prefix + "_stage3.vtk", grid, sc.plume_field(), &sc.grain_phase(3), thickness);
+  write_meridian_vtk(prefix + "_stage5.vtk", grid, sc.current_field(), &sc.grain_phase(5), thickness);
+  watch.write(prefix);
+  sc.outflow().write_csv(prefix + "_outflow.csv", 0.0, sc.dem().time());
+  write_history_csv(prefix + "_history.csv", sc);
+  write_erosion_csv(prefix + "_erosion.csv", sc);
+  double peak = 0.0;
+  bool first = true;
+  for (const double r : watch.crossings.settings().radii) {
+    const auto line =
+        ExtractionLine::sample(ExtractionLine::Kind::vertical, r, hover, grid, sc.current_field(), sc.grain_phase(5));
+    const std::string name = std::to_string(static_cast<int>(std::lround(r)));
+    line.write_csv(prefix + "_lines_r" + name + ".csv");
+    plot_vertical_line(line, prefix + "_lines_r" + name + ".csv", prefix + "_line_r" + name + ".png");
+    if (first) peak = line.peak_grain_radial_velocity(), first = false;
+  }
+  for (const char* depth : {"1.5", "3.5"})
+    ExtractionLine::sample(ExtractionLine::Kind::horizontal, std::stod(depth), hover, grid, sc.current_field(),
+                           sc.grain_phase(5))
+        .write_csv(prefix + "_lines_depth" + depth + ".csv");
+  if constexpr (Scene::hands_off) {
+    const auto& ho = sc.hand_off();
+    ho.deposition().write_csv(prefix + "_deposition.csv");
+    ho.deposition().write_profile_csv(prefix + "_deposition_profile.csv");
+    ho.deposition().plot_profile(prefix + "_deposition_profile.csv", prefix + "_deposition.png");
+    const double departed = sc.mass_ledger().departed;
+    const double grain_time = sc.report(3).simulated_time + sc.report(5).simulated_time;
+    if (departed > 0.0) {  // the asset's files are per kg departed
+      ho.spray().write_summary_csv(prefix + "_asset.csv", departed / grain_time, departed);
+      ho.spray().write_histograms_csv(prefix + "_asset_histograms.csv", departed / grain_time, departed);
+    }
+  }
+  plot_erosion_and_history(sc, prefix + "_erosion.csv", prefix + "_history.csv", prefix);
+  return peak;
 }
 
 }  // namespace regolith::scene

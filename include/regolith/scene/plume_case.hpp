@@ -32,6 +32,7 @@
 
 #include "regolith/core/constants.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/ejecta/size_distribution.hpp"
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
@@ -65,6 +66,27 @@ struct NozzleExit {
   }
   /// The reference's section III A exit state.
   [[nodiscard]] static NozzleExit reference() { return {}; }
+};
+
+/// Grain diameters by number: one size, or Carrier's distribution (ejecta/size_distribution.hpp)
+/// truncated to the reference's 0.1-5 mm.
+struct GrainSizes {
+  bool carrier = false;
+  double diameter = 1e-3;                                  ///< [m] the one size
+  double smallest_carrier = 1e-4, largest_carrier = 5e-3;  ///< [m]
+  ejecta::RegolithSizeDistribution carrier_psd = ejecta::RegolithSizeDistribution();
+  double operator()(Rng& rng) const {
+    return carrier ? carrier_psd.sample_by_number(rng, smallest_carrier, largest_carrier) : diameter;
+  }
+  /// The smallest diameter drawn [m] (it sets the DEM step).
+  [[nodiscard]] double smallest() const noexcept { return carrier ? smallest_carrier : diameter; }
+  /// A representative diameter [m]: the one size, or 1 mm.
+  [[nodiscard]] double typical() const noexcept { return carrier ? 1e-3 : diameter; }
+  /// Diameter bins of the deposition map [m]: around the one size, or decades of Carrier's range.
+  [[nodiscard]] std::vector<double> bins() const {
+    return carrier ? std::vector<double>{1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3}
+                   : std::vector<double>{0.5 * diameter, 2.0 * diameter};
+  }
 };
 
 /// The gas domain: the cylinder 0 <= x <= height, r <= radius [m].
@@ -224,6 +246,17 @@ struct PlumeCase {
                       .vacuum(1, gas::Side::upper));
     sim.reset_sigma_g_max(exit.temperature);
     return sim;
+  }
+
+  /// The hand-off's settings in this frame: deposition from the domain's edge out to 10 km in
+  /// 30 log-spaced annuli, binned by the given diameters [m], and the default asset (a 3 m
+  /// radius, 4 m tall cylinder 100 m away).
+  [[nodiscard]] HandOffSettings hand_off(std::vector<double> diameter_edges) const {
+    HandOffSettings hs{.frame = frame()};
+    hs.deposition = {.distance_min = domain.radius, .distance_max = 1e4, .distance_bins = 30};
+    hs.deposition.diameter_edges = std::move(diameter_edges);
+    hs.asset = AssetPlacement{};
+    return hs;
   }
 
   /// The grains' Dem in the plume frame. `smallest_diameter` [m] sets the step (Table III's
