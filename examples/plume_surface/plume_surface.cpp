@@ -22,7 +22,7 @@ using namespace regolith;
 namespace {
 
 struct Options {
-  double diameter = 1e-3, restitution = 0.8, scale = 1.0, weight = 0.0;
+  double diameter = 1e-3, restitution = 0.8, scale = 1.0, weight = 0.0, gas_budget = 1.0, grain_budget = 1.0;
   bool carrier = false, two_way = true, contacts = true, heat = true, rotation = true, quick = false, graded = false;
   std::uint64_t seed = 2026;
   std::string out = "plume_surface", save_plume, resume_plume;
@@ -52,6 +52,9 @@ Options parse(int argc, char** argv) {
   cli.option("--fine", o.plume.graded.fine, "graded: the finest cell", "m").range(1e-3, 0.5);
   cli.option("--coarse", o.plume.graded.radial, "graded: the largest radial cell", "m").range(1e-3, 2.0);
   cli.option("--growth", o.plume.graded.growth, "graded: size ratio of neighbouring cells").left_open(1.0, 2.0);
+  cli.option("--gas-budget", o.gas_budget, "the gas stages' transient step budget, x the default").range(0.1, 100.0);
+  cli.option("--grain-budget", o.grain_budget, "the grain stages' transient time budget, x the default")
+      .range(0.1, 100.0);
   cli.flag("--quick", o.quick, "a small plume and short stages (seconds)");
   cli.path("--out", o.out, "prefix of the output files");
   cli.path("--save-plume", o.save_plume, "write the gas after stage 2 to this checkpoint");
@@ -105,13 +108,18 @@ int run(const Options& o) {
 
   const long long k = o.graded ? std::lround(0.0125 / pc.graded.fine * 4.0) : 1;  // gas steps per 2e-5 s
   if (!o.resume_plume.empty()) sc.resume_plume(o.resume_plume);
-  sc.run(o.quick ? scene::Stages::quick() : scene::Stages::plume_surface(o.scale, k), [&](const auto& r) {
+  auto stages = o.quick ? scene::Stages::quick() : scene::Stages::plume_surface(o.scale, k);
+  stages.scale_budgets(o.gas_budget, o.grain_budget);
+  sc.run(stages, [&](const auto& r) {
     scene::print_stage_report(stdout, r, w);
     if (r.stage == 2 && !o.save_plume.empty()) sc.save_plume(o.save_plume);
   });
   const double peak_ur15 =
       scene::write_plume_surface_outputs(sc, watch, o.out, o.graded ? pc.graded.axial : pc.uniform.size, pc.hover);
   const bool closes = scene::print_spray_summary(stdout, sc, watch, pc.hover, peak_ur15);
+  for (const int s : {2, 3, 4, 5})
+    if (sc.report(s).ran && !sc.report(s).steady)
+      std::printf("  stage %d was not steady: raise its budget, --%s-budget 2 (x2)\n", s, s % 2 ? "grain" : "gas");
   std::printf("  wall time              %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return closes ? 0 : 1;

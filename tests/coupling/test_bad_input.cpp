@@ -45,7 +45,7 @@ TEST_CASE("speed-ratio functions refuse S < 0, NaN and inf: the speed ratio is a
 
 TEST_CASE("tabulated coefficients refuse S < 0 and NaN instead of clamping to S = 0") {
   const TabulatedSphere t(5.0, 201);
-  CHECK_THROWS_NAMING(t.reduced_drag_body(-0.1), invalid_argument, "speed_ratio = -0.10000000000000001");
+  CHECK_THROWS_NAMING(t.reduced_drag_body(-0.1), invalid_argument, "speed_ratio = -0.1");
   CHECK_THROWS_NAMING(t.reduced_stanton(kNaN), invalid_argument, "speed_ratio = nan");
   CHECK_THROWS_NAMING(t.recovery_factor(-1.0), invalid_argument, "speed_ratio");
   CHECK_THROWS_NAMING(TabulatedSphere(0.0), invalid_argument, "max_speed_ratio");
@@ -58,7 +58,7 @@ TEST_CASE("sphere_exchange refuses a negative radius or density, a gas at 0 K an
   auto p = grain();
   CHECK_NOTHROW(sphere_exchange(c, g, p));
   p.radius = -1e-6;
-  CHECK_THROWS_NAMING(sphere_exchange(c, g, p), invalid_argument, "grain.radius [m] = -9.9999999999999995e-07");
+  CHECK_THROWS_NAMING(sphere_exchange(c, g, p), invalid_argument, "grain.radius [m] = -1e-6");
   p = grain();
   p.temperature = -1.0;
   CHECK_THROWS_NAMING(sphere_exchange(c, g, p), invalid_argument, "grain.temperature");

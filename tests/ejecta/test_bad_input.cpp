@@ -83,7 +83,7 @@ TEST_CASE("size distributions: reversed windows, empty tails and bad percentages
   CHECK_THROWS_NAMING(d.number_between_per_kg(1e-3, 1e-4), invalid_argument, "d_hi [m] = 0.0001");
   CHECK_THROWS_NAMING(d.sample_by_number(rng, 1e-3, 1e-4), invalid_argument, "d_hi");
   CHECK_THROWS_NAMING(d.sample_by_number(rng, 1e25, 1e26), invalid_argument,
-                      "d_lo [m] = 1.0000000000000001e+25");  // 43 sigma: no fraction
+                      "d_lo [m] = 1e25");  // 43 sigma: no fraction
   CHECK_THROWS_NAMING(d.mass_fraction_above(0.0), invalid_argument, "diameter");
   CHECK_THROWS_NAMING(ej::RegolithSizeDistribution(0.0, 0.0), invalid_argument, "sigma");
   const ej::OKeefeAhrensSizes oa;
@@ -106,7 +106,7 @@ TEST_CASE("size distributions: reversed windows, empty tails and bad percentages
 
 TEST_CASE("primary flux: reversed mass windows (a negative flux) and bad grids are refused") {
   const ej::IsotropicPrimary iso;
-  CHECK_THROWS_NAMING(iso.flux(1e-3, 1e-6), invalid_argument, "m_hi [kg] = 9.9999999999999995e-07");
+  CHECK_THROWS_NAMING(iso.flux(1e-3, 1e-6), invalid_argument, "m_hi [kg] = 1e-6");
   CHECK(iso.flux(1e-6, 1e-6) == 0.0);
   CHECK(iso.flux(1e-9, 1e-6) > 0.0);
   const ej::TabulatedPrimary tab({{20e3, 0.5, 0.0, 1e-4}}, 1e-6);
@@ -211,7 +211,7 @@ TEST_CASE("selenography and regolith properties: radius 0, latitudes beyond the 
   CHECK_THROWS_NAMING(ej::haversine(ej::LatLon{2.0, 0.0}, q), invalid_argument, "latitude = 2");
   CHECK_THROWS_NAMING(ej::initial_bearing(p, ej::LatLon{0.0, kInf}), invalid_argument, "longitude");
   CHECK_THROWS_NAMING(ej::rossby_number(0.0, 1.0), invalid_argument, "speed");
-  CHECK_THROWS_NAMING(ej::bulk_density(-0.1), invalid_argument, "depth = -0.10000000000000001");
+  CHECK_THROWS_NAMING(ej::bulk_density(-0.1), invalid_argument, "depth = -0.1");
   CHECK_THROWS_NAMING(ej::shear_strength(kNaN), invalid_argument, "depth");
   CHECK_THROWS_NAMING(ej::bulk_density_from_porosity(3100.0, 1.0), invalid_argument, "porosity = 1");
 }

@@ -409,7 +409,7 @@ TEST_CASE("graded grid and graded_edges bad input names the parameter, the value
   bad = g;
   bad.coarse_size = 0.005;
   CHECK_THROWS_NAMING(graded_edges(0.0, 1.0, bad), invalid_argument,
-                      "EdgeGrading::coarse_size [m] = 0.0050000000000000001 (valid range: >= EdgeGrading::fine_size");
+                      "EdgeGrading::coarse_size [m] = 0.005 (valid range: >= EdgeGrading::fine_size");
   bad = g;
   bad.growth = 1.0;
   CHECK_THROWS_NAMING(graded_edges(0.0, 1.0, bad), invalid_argument,

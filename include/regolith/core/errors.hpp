@@ -5,6 +5,8 @@
 // impossible state), thrown with the step, the index and the values.
 #pragma once
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <system_error>
 
 namespace regolith {
 
@@ -28,25 +31,32 @@ class numerical_error : public std::runtime_error {
 };
 
 namespace detail {
+/// The shortest decimal text that reads back to v (std::to_chars), with the exponent written
+/// as people write it: 0.005, 1e-4, 2.5e7, -0.1; never 0.0050000000000000001.
 inline std::string format_value(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  std::string s(buffer, ec == std::errc{} ? end : buffer);
+  if (const auto e = s.find('e'); e != std::string::npos) {  // "1e-04" -> "1e-4", "1e+07" -> "1e7"
+    std::string digits = s.substr(e + 2);
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
+    s = s.substr(0, e) + (s[e + 1] == '-' ? "e-" : "e") + digits;
+  }
+  return s;
 }
-// Interval text built with a stream: g++ 12 raises a false -Wrestrict on
-// `"[" + std::string` (GCC bug 105329), and warnings are errors here.
+// Interval text (no string operator+ on a temporary: g++ 12 raises a false -Wrestrict on
+// `"[" + std::string`, GCC bug 105329, and warnings are errors here).
 inline std::string interval(char open, double lo, double hi, char close) {
-  std::ostringstream os;
-  os.precision(17);
-  os << open << lo << ", " << hi << close;
-  return os.str();
+  std::string s(1, open);
+  s.append(format_value(lo)).append(", ").append(format_value(hi)).push_back(close);
+  return s;
 }
 inline std::string bound(const char* relation, double b) {
-  std::ostringstream os;
-  os.precision(17);
-  os << relation << ' ' << b;
-  return os.str();
+  std::string s(relation);
+  s.append(" ").append(format_value(b));
+  return s;
 }
 // The failure paths are cold and never inlined: they keep hot callers small, and g++ 12
 // raises false -Wrestrict warnings on string building inlined into optimised callers.

@@ -318,7 +318,7 @@ class DepositionMap {
     std::string s =
         "set terminal pngcairo size 900,600 noenhanced\nset datafile separator ','\nset logscale xy\n"
         "set xlabel 'ground distance from the lander axis [m]'\nset ylabel 'deposited mass per area [kg/m^2]'\n"
-        "set title 'deposition of the spray (azimuthal average)'\nset key outside right\nset output '" +
+        "set title 'deposition of the spray (azimuthal average)'\nset key top right\nset output '" +
         png + "'\nplot ";
     for (int d = 0; d <= size_bins(); ++d) {
       const std::string label = d < size_bins() ? "d " + regolith::detail::format_value(bins_.diameter_edges[d]) + "-" +

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <deque>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <string>
@@ -99,6 +100,15 @@ struct Stages {
     st.grains_again = {.max_time = 1.0, .sample_time = 0.2, .min_time = 0.0, .sample_every = 25};
     if (k > 1) st.grains.interval = st.grains_again.interval = 2e-5;  // the frozen stages keep the uniform interval
     return st;
+  }
+  /// Multiplies the gas stages' transient step budgets by `gas` and the grain stages' transient
+  /// time budgets by `grains` (what to raise when a stage reports it is not steady).
+  void scale_budgets(double gas_factor, double grain_factor) {
+    require_in_range("Stages::scale_budgets gas_factor", gas_factor, 1e-3, 1e6);
+    require_in_range("Stages::scale_budgets grain_factor", grain_factor, 1e-3, 1e6);
+    for (GasStageSettings* g : {&plume, &two_way})
+      g->max_steps = static_cast<long long>(std::llround(static_cast<double>(g->max_steps) * gas_factor));
+    for (GrainStageSettings* g : {&grains, &grains_again}) g->max_time *= grain_factor;
   }
   /// Short stages for a small plume (seconds; the test suite runs them).
   [[nodiscard]] static Stages quick() {
