@@ -4,6 +4,8 @@
 #include "regolith/gas/axisymmetric.hpp"
 #include "regolith/gas/boundary.hpp"
 #include "regolith/gas/checkpoint.hpp"
+#include "regolith/gas/checkpoint_access.hpp"
+#include "regolith/gas/checkpoint_fingerprint.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
 #include "regolith/gas/equilibrium_limit.hpp"

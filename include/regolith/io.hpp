@@ -1,6 +1,7 @@
 // Umbrella header of the io layer.
 #pragma once
 #include "regolith/core.hpp"
+#include "regolith/io/binary_container.hpp"
 #include "regolith/io/csv.hpp"
 #include "regolith/io/plot.hpp"
 #include "regolith/io/vtk.hpp"
