@@ -1,6 +1,7 @@
 # Every public header compiles on its own: one generated translation unit per header under
-# include/regolith/<layer>/, holding only `#include <that header>`, checked with -fsyntax-only
-# (parse and semantic analysis, no code generation). Part of ALL, so a header that forgets an
+# include/regolith/<layer>/ and its subfolders (GLOB_RECURSE: scene/observers/ too), holding
+# only `#include <that header>`, checked with -fsyntax-only (parse and semantic analysis, no
+# code generation). Part of ALL, so a header that forgets an
 # #include fails the build; a depfile per header re-checks only the headers whose include closure
 # changed. Cost for the 52 layer headers: ~175 s of CPU on an idle machine (~1.5 min on 2 cores),
 # ~250 s on the loaded CI-like machine. The umbrella headers (include/regolith/*.hpp) are left

@@ -4,6 +4,8 @@
 // deviation of the batch means over sqrt(batches). Means and squared deviations are
 // accumulated by Welford's update, which stays accurate when the scatter is a tiny
 // fraction of the mean (a sum of squares minus b mean^2 would cancel).
+// Weighted samples: the weighted mean, extremes and quantiles, the p-quantile being the inverse
+// of the weighted empirical distribution function (the smallest x with F(x) >= p).
 #pragma once
 
 #include <algorithm>
@@ -77,5 +79,52 @@ class BatchMeans {
   std::vector<long long> count_;
   std::vector<double> mean_, m2_;
 };
+
+/// Summary of a weighted sample: total weight, weighted mean, extremes and quantiles (NaN for an
+/// empty sample).
+struct Distribution {
+  double weight = 0.0;  ///< sum of the weights (real grains)
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double min = std::numeric_limits<double>::quiet_NaN();
+  double max = std::numeric_limits<double>::quiet_NaN();
+  double p05 = std::numeric_limits<double>::quiet_NaN();  ///< 5 % quantile
+  double p50 = std::numeric_limits<double>::quiet_NaN();  ///< median
+  double p95 = std::numeric_limits<double>::quiet_NaN();  ///< 95 % quantile
+};
+
+/// The p-quantile of a weighted sample (p in [0, 1]): the smallest value x whose weighted
+/// empirical distribution function F(x) = sum(w_i, x_i <= x) / sum(w_i) reaches p (the inverse of
+/// F; p = 0 gives the minimum, p = 1 the maximum). Weights must be > 0. NaN for an empty sample.
+/// `sorted` pairs (value, weight) must be sorted by value.
+[[nodiscard]] inline double weighted_quantile_sorted(std::span<const std::pair<double, double>> sorted, double p) {
+  require_probability("quantile p", p);
+  if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double total = 0.0;
+  for (const auto& [x, w] : sorted) total += w;
+  const double target = p * total;
+  double cumulative = 0.0;
+  for (const auto& [x, w] : sorted) {
+    cumulative += w;
+    if (cumulative >= target) return x;
+  }
+  return sorted.back().first;  // round-off left the sum a hair below p total
+}
+
+/// Distribution of (value, weight) pairs; sorts them in place (by value, ties by weight).
+[[nodiscard]] inline Distribution weighted_distribution(std::vector<std::pair<double, double>>& sample) {
+  Distribution d;
+  if (sample.empty()) return d;
+  std::sort(sample.begin(), sample.end());
+  double sw = 0.0, swx = 0.0;
+  for (const auto& [x, w] : sample) sw += w, swx += w * x;
+  d.weight = sw;
+  d.mean = swx / sw;
+  d.min = sample.front().first;
+  d.max = sample.back().first;
+  d.p05 = weighted_quantile_sorted(sample, 0.05);
+  d.p50 = weighted_quantile_sorted(sample, 0.50);
+  d.p95 = weighted_quantile_sorted(sample, 0.95);
+  return d;
+}
 
 }  // namespace regolith
