@@ -8,6 +8,7 @@
 #include "regolith/gas/checkpoint_fingerprint.hpp"
 #include "regolith/gas/collision.hpp"
 #include "regolith/gas/dsmc.hpp"
+#include "regolith/gas/dsmc_open_flow.hpp"
 #include "regolith/gas/equilibrium_limit.hpp"
 #include "regolith/gas/free_molecular_flows.hpp"
 #include "regolith/gas/gas_field.hpp"

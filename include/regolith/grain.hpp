@@ -3,6 +3,7 @@
 #include "regolith/core.hpp"
 #include "regolith/grain/contact.hpp"
 #include "regolith/grain/dem.hpp"
+#include "regolith/grain/dem_forces.hpp"
 #include "regolith/grain/forces.hpp"
 #include "regolith/grain/grains.hpp"
 #include "regolith/grain/integrator.hpp"
