@@ -80,7 +80,7 @@ TEST_CASE("environment settings: reversed size and mass windows and oversized hi
 TEST_CASE("size distributions: reversed windows, empty tails and bad percentages are refused") {
   const ej::RegolithSizeDistribution d;
   regolith::Rng rng(3, 4);
-  CHECK_THROWS_NAMING(d.number_between_per_kg(1e-3, 1e-4), invalid_argument, "d_hi [m] = 0.0001");
+  CHECK_THROWS_NAMING(d.number_between_per_kg(1e-3, 1e-4), invalid_argument, "d_hi [m] = 1e-4");
   CHECK_THROWS_NAMING(d.sample_by_number(rng, 1e-3, 1e-4), invalid_argument, "d_hi");
   CHECK_THROWS_NAMING(d.sample_by_number(rng, 1e25, 1e26), invalid_argument,
                       "d_lo [m] = 1e25");  // 43 sigma: no fraction
@@ -188,7 +188,7 @@ TEST_CASE("ballistics: a body of radius 0 and a point no direct trajectory reach
   // D = 1.9 pi r_m, h = 100 km: h/r_s = 0.054 exceeds 2 sin^2(0.95 pi) = 0.049, so even the
   // grazing launch passes below 100 km there (1/nu <= 0 for every zenith in eq. 4.62).
   const double r = ej::moon.radius;
-  CHECK_THROWS_NAMING(ej::min_speed_for_point(1.9 * pi * r, 100e3), invalid_argument, "target height h = 100000");
+  CHECK_THROWS_NAMING(ej::min_speed_for_point(1.9 * pi * r, 100e3), invalid_argument, "target height h = 1e5");
   CHECK_THROWS_NAMING(ej::optimal_zenith_for_point(1.9 * pi * r, 100e3), invalid_argument, "target height h");
   // Just below the limit h_max = r 2 s^2 / (1 - 2 s^2) the value is finite and above escape/sqrt(2).
   const double s2 = std::pow(std::sin(0.95 * pi), 2);
