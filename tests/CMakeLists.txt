@@ -5,7 +5,7 @@ target_link_libraries(regolith_doctest_main PUBLIC doctest::doctest regolith_dev
 
 # One executable per layer from tests/<layer>/test_*.cpp, so that a helper adding a
 # test file never edits this list.
-foreach(layer core io gas grain coupling erosion ejecta scene)
+foreach(layer core io gas grain coupling erosion ejecta scene layer)
   file(GLOB layer_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/test_*.cpp)
   if(layer_tests)
     add_executable(test_${layer} ${layer_tests})
