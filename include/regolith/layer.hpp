@@ -9,4 +9,7 @@
 //   boundary_layer.hpp  compressible stagnation-point solution and the march along r
 #pragma once
 #include "regolith/core.hpp"
+#include "regolith/layer/boundary_layer.hpp"
 #include "regolith/layer/similarity.hpp"
+#include "regolith/layer/station.hpp"
+#include "regolith/layer/wall_gas.hpp"
