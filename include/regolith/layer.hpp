@@ -10,6 +10,7 @@
 #pragma once
 #include "regolith/core.hpp"
 #include "regolith/layer/boundary_layer.hpp"
+#include "regolith/layer/march.hpp"
 #include "regolith/layer/similarity.hpp"
 #include "regolith/layer/station.hpp"
 #include "regolith/layer/wall_gas.hpp"
