@@ -75,7 +75,44 @@ struct StationCoefficients {
   double theta_wall = 1.0;                ///< T_w / T_e
   double a0 = 0.0;                        ///< 2 xi times the BDF coefficient of the current station
   std::vector<double> h_f, h_F, h_theta;  ///< 2 xi times the BDF history terms (empty: zero)
+
+  /// Throws invalid_argument naming the first bad coefficient (nodes: the eta grid's size).
+  void validate(std::size_t nodes) const {
+    require_finite("station beta", beta);
+    require_finite("station beta_t", beta_t);
+    require_non_negative("station eps", eps);
+    require_in_range("station omega", omega, 0.0, 1.5);
+    require_in_range("station prandtl", prandtl, 0.1, 10.0);
+    require_positive("station theta_wall", theta_wall);
+    require_non_negative("station a0", a0);
+    for (const auto* h : {&h_f, &h_F, &h_theta}) {
+      if (!h->empty())
+        require_count("station history size (0 or the grid's)", static_cast<long long>(h->size()),
+                      static_cast<long long>(nodes), static_cast<long long>(nodes));
+      for (const double v : *h) require_finite("station history term", v);
+    }
+  }
 };
+
+/// Throws invalid_argument unless eta starts at 0, increases strictly and has >= 3 nodes.
+inline void validate_grid(const std::vector<double>& eta) {
+  require_count("eta grid size", static_cast<long long>(eta.size()), 3, 10000000);
+  require_in_range("eta[0]", eta[0], 0.0, 0.0);
+  for (std::size_t j = 1; j < eta.size(); ++j) require_ordered("eta[j-1]", eta[j - 1], "eta[j]", eta[j]);
+}
+
+/// Throws invalid_argument unless the state has one value per grid node and theta > 0.
+inline void validate_state(const std::vector<double>& eta, const StationState& x) {
+  const auto n = static_cast<long long>(eta.size());
+  require_count("state f size", static_cast<long long>(x.f.size()), n, n);
+  require_count("state F size", static_cast<long long>(x.F.size()), n, n);
+  require_count("state theta size", static_cast<long long>(x.theta.size()), n, n);
+  for (std::size_t j = 0; j < x.f.size(); ++j) {
+    require_finite("state f", x.f[j]);
+    require_finite("state F", x.F[j]);
+    require_positive("state theta", x.theta[j]);
+  }
+}
 
 namespace detail {
 
@@ -113,6 +150,10 @@ inline double at(const std::vector<double>& v, std::size_t j) { return v.empty()
 /// converge, or the profile leaves theta > 0.
 inline int solve_station(const std::vector<double>& eta, const StationCoefficients& c, StationState& x,
                          const Numerics& num) {
+  validate_grid(eta);
+  c.validate(eta.size());
+  validate_state(eta, x);
+  num.validate();
   using Derivatives = Eigen::Matrix<double, 9, 1>;
   using AD = Eigen::AutoDiffScalar<Derivatives>;
   using Block = Eigen::Matrix3d;
@@ -180,6 +221,8 @@ inline int solve_station(const std::vector<double>& eta, const StationCoefficien
 
 /// A starting profile: F = 1 - exp(-eta) (1 + eta), theta between the wall and the edge like F.
 [[nodiscard]] inline StationState initial_state(const std::vector<double>& eta, double theta_wall) {
+  validate_grid(eta);
+  require_positive("theta_wall", theta_wall);
   StationState x;
   const std::size_t n = eta.size();
   x.f.assign(n, 0.0);
@@ -202,6 +245,8 @@ struct StationIntegrals {
 };
 
 [[nodiscard]] inline StationIntegrals integrals(const std::vector<double>& eta, const StationState& x) {
+  validate_grid(eta);
+  validate_state(eta, x);
   // Second-order one-sided wall derivatives on the first three nodes.
   const double h0 = eta[1] - eta[0], h1 = eta[2] - eta[1];
   auto wall = [&](const std::vector<double>& v) {
