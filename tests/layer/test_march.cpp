@@ -7,6 +7,7 @@
 #include "regolith_test.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <numeric>
 #include <regolith/gas.hpp>
 #include <regolith/layer.hpp>
@@ -111,7 +112,7 @@ TEST_CASE("constant u_e: delta99 grows as r^(1/2), Blasius' layer (planar) and M
       CHECK(ring.loads.momentum_thickness == rel(blasius_layer.momentum * ring.radius * k / std::sqrt(re), 1e-4));
     }
     const double slope = log_log_slope(x, d);
-    MESSAGE("fitted exponent of delta99(r): " << slope << " (expected 0.5)");
+    MESSAGE("fitted exponent of delta99(r): " << std::setprecision(10) << slope << " (expected 0.5)");
     CHECK(slope == rel(0.5, 1e-6));
   }
 }
