@@ -1,11 +1,13 @@
 # Each examples/<name>/ holds one program, <name>.cpp (plus optional plot scripts).
+# CLI11 (header-only) parses the command lines of the examples that include <CLI/CLI.hpp>.
+find_package(CLI11 CONFIG REQUIRED)
 file(GLOB example_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${example_dirs})
   if(IS_DIRECTORY ${dir})
     get_filename_component(name ${dir} NAME)
     if(EXISTS ${dir}/${name}.cpp)
       add_executable(${name} ${dir}/${name}.cpp)
-      target_link_libraries(${name} PRIVATE regolith::regolith regolith_dev)
+      target_link_libraries(${name} PRIVATE regolith::regolith regolith_dev CLI11::CLI11)
     endif()
   endif()
 endforeach()
@@ -57,4 +59,13 @@ if(REGOLITH_BUILD_TESTS AND TARGET accuracy_cost)
            COMMAND accuracy_cost --quick --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy_cost_quick)
   set_tests_properties(example_accuracy_cost PROPERTIES LABELS "examples;grain;gas"
                                                        ENVIRONMENT "REGOLITH_QUIET=1")
+endif()
+
+# The wall layer alone at a stagnation point (docs/wall-layer.md; well under a second): the
+# program fails on bad input or a layer that does not converge.
+if(REGOLITH_BUILD_TESTS AND TARGET wall_layer)
+  add_test(NAME example_wall_layer
+           COMMAND wall_layer --edge stagnation --strain 5000 --pressure 4000 --edge-temperature 2000
+                   --wall-temperature 200 --radius 0.1 --out ${CMAKE_CURRENT_BINARY_DIR}/wall_layer_quick)
+  set_tests_properties(example_wall_layer PROPERTIES LABELS "layer;examples" ENVIRONMENT "REGOLITH_QUIET=1")
 endif()
