@@ -100,6 +100,17 @@ TEST_CASE("at T_w = T_e the compressible stagnation point is Homann's: F'(0) = 1
     const double rho = gas.density(3000.0, 300.0), nu = gas.viscosity(300.0) / rho;
     CHECK(s.loads.shear == rel(1.311938 * rho * 2000.0 * std::sqrt(nu * 2000.0), 1e-5));
     CHECK(s.loads.displacement_thickness == rel(0.568913 * std::sqrt(nu / 2000.0), 1e-4));
+    // The profile against physical height: u / (A r) at y is Homann's f'(y sqrt(A/nu)).
+    const auto h = homann();
+    for (std::size_t j = 0; j < s.profile.height.size(); j += 40) {
+      const double eta_h = s.profile.height[j] * std::sqrt(2000.0 / nu);
+      const auto k = static_cast<std::size_t>(eta_h / 0.01);  // Homann's profile is on a 0.01 grid
+      if (k + 1 >= h.eta.size()) break;
+      const double t = (eta_h - h.eta[k]) / (h.eta[k + 1] - h.eta[k]);
+      const double fp = h.fp[k] + t * (h.fp[k + 1] - h.fp[k]);  // linear: error <= 0.01^2 f''' / 8
+      CAPTURE(eta_h);
+      CHECK(std::abs(s.profile.velocity[j] - fp) < 2e-5);
+    }
   }
 }
 
