@@ -131,8 +131,10 @@ int main(int argc, char** argv) {
     std::printf("gas: mu_ref %.4g Pa s at %.0f K, omega %.3f, Pr %.4f, gamma %.4f, m %.4g kg\n", gas.mu_ref, gas.t_ref,
                 gas.omega, gas.prandtl, gas.gamma, gas.molecular_mass);
     std::printf(
-        "rings %zu (of %zu): laminar %zu, continuum %zu; peak tau_w %.4g Pa at r = %.3f m; q_w at r = 0: %.4g W/m^2\n",
-        L.rings.size(), edge.radius.size(), laminar, continuum, peak_tau, peak_tau_r, L.rings.front().loads.heat_flux);
+        "rings %zu (of %zu): laminar %zu, continuum %zu; peak tau_w %.4g Pa at r = %.3f m; q_w at the first ring (r = "
+        "%.3g m): %.4g W/m^2\n",
+        L.rings.size(), edge.radius.size(), laminar, continuum, peak_tau, peak_tau_r, L.rings.front().radius,
+        L.rings.front().loads.heat_flux);
     if (L.separated) std::printf("the layer separates at r = %.4f m\n", L.separation_radius);
 
     // Profiles are selected by their ring's radius (written with 17 digits, so equal here).
