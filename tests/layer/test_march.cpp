@@ -225,3 +225,34 @@ TEST_CASE("a non-similar hot, fast, cold-walled radial layer keeps the von Karma
   }
   MESSAGE("largest momentum-balance defect: " << worst);
 }
+
+TEST_CASE("Crocco-Busemann: a fast flat plate at Pr = 1 and C = 1 has T linear-quadratic in u") {
+  // With beta = 0, omega = 1 (C = 1) and Pr = 1 the momentum equation is Blasius' whatever T
+  // does, and the energy equation with dissipation has the exact solution
+  // theta = theta_w + (1 + eps/2 - theta_w) F - (eps/2) F^2 (White section 7-3.2): the
+  // wall heat flux is then (1 + eps/2 - theta_w) F'(0), the Reynolds analogy 2 St / c_f = 1.
+  WallGas gas = air();
+  gas.omega = 1.0;
+  gas.prandtl = 1.0;
+  const double te = 300.0, tw = 150.0, u = std::sqrt(2.0 * gas.cp() * te);  // eps = 2: Mach 2.2
+  const auto r = geometric(0.01, 1.0, 20);
+  MarchSettings set;
+  set.wall_temperature = tw;
+  set.geometry = Geometry::planar;
+  set.numerics.points = 401;
+  const auto layer = march(gas, power_law_edge(r, u, 0.0, 1e4, te), set);
+  const double eps = u * u / (gas.cp() * te), tw_e = tw / te;
+  CHECK(eps == rel(2.0, 1e-12));
+  for (const auto& ring : layer.rings) {
+    CHECK(ring.loads.shear_parameter == rel(0.469600, 1e-4));
+    CHECK(ring.loads.heat_parameter == rel((1.0 + eps / 2.0 - tw_e) * ring.loads.shear_parameter, 1e-4));
+    const auto& p = ring.profile;
+    double worst = 0.0;
+    for (std::size_t j = 0; j < p.temperature.size(); ++j) {
+      const double f = p.velocity[j] / u;
+      const double crocco = tw_e + (1.0 + eps / 2.0 - tw_e) * f - 0.5 * eps * f * f;
+      worst = std::max(worst, std::abs(p.temperature[j] / te - crocco));
+    }
+    CHECK(worst < 2e-5);  // the discretisation's: 4.8e-5, 1.2e-5, 3.0e-6 at 201, 401, 801 nodes
+  }
+}
