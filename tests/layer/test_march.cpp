@@ -88,6 +88,18 @@ TEST_CASE("u_e = A r: the marched layer is the stagnation-point solution at ever
   }
 }
 
+TEST_CASE("two rings, the first at r = 0: the second is the stagnation solution too") {
+  const WallGas gas = air();
+  MarchSettings set;
+  set.wall_temperature = 150.0;
+  const auto layer = march(gas, power_law_edge({0.0, 0.01}, 100.0, 1.0, 2000.0, 300.0), set);
+  const auto stag = solve_stagnation(
+      gas, {.strain_rate = 100.0, .pressure = 2000.0, .edge_temperature = 300.0, .wall_temperature = 150.0});
+  REQUIRE(layer.rings.size() == 2);
+  CHECK(layer.rings[1].beta == rel(0.5, 1e-12));
+  CHECK(layer.rings[1].loads.shear == rel(stag.loads.shear * 0.01, 1e-5));
+}
+
 TEST_CASE("constant u_e: delta99 grows as r^(1/2), Blasius' layer (planar) and Mangler's (axisymmetric)") {
   const WallGas gas = air();
   const double u = 10.0, p = 1e4, t = 300.0;

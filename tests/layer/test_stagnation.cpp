@@ -114,6 +114,20 @@ TEST_CASE("at T_w = T_e the compressible stagnation point is Homann's: F'(0) = 1
   }
 }
 
+TEST_CASE("the planar stagnation point at T_w = T_e is Hiemenz's: F'(0) = 1.232588") {
+  // Planar: beta = 1 and L = sqrt(mu / (rho A)), so the Lees variables are Hiemenz's own.
+  const WallGas gas = test_gas(0.74, 0.72);
+  const StagnationEdge edge{.strain_rate = 300.0,
+                            .pressure = 1e4,
+                            .edge_temperature = 250.0,
+                            .wall_temperature = 250.0,
+                            .geometry = Geometry::planar};
+  const auto s = solve_stagnation(gas, edge, {.points = 801});
+  CHECK(s.loads.shear_parameter == rel(1.232588, 1e-5));
+  const double rho = gas.density(1e4, 250.0), nu = gas.viscosity(250.0) / rho;
+  CHECK(s.loads.displacement_thickness == rel(0.647911 * std::sqrt(nu / 300.0), 1e-4));
+}
+
 TEST_CASE("the finite-difference solution converges at second order to Homann's") {
   const WallGas gas = test_gas(1.0, 0.72);
   const StagnationEdge edge{.strain_rate = 1.0, .pressure = 1e3, .edge_temperature = 300.0, .wall_temperature = 300.0};

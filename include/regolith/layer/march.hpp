@@ -102,8 +102,9 @@ inline void validate_edge(const EdgeState& e) {
 }
 
 // d ln v / d ln r at ring i (r_i > 0, v > 0 where r > 0): three-point central in ln r where
-// both neighbours have r > 0, two-point at the ends.
-inline double log_slope(const std::vector<double>& r, const std::vector<double>& v, std::size_t i) {
+// both neighbours have r > 0, two-point at the ends; `alone` for a ring whose only neighbour
+// is r = 0 (1 for u_e ~ r out of a stagnation point, 0 for T_e).
+inline double log_slope(const std::vector<double>& r, const std::vector<double>& v, std::size_t i, double alone = 0.0) {
   const std::size_t n = r.size();
   const bool has_left = i > 0 && r[i - 1] > 0.0, has_right = i + 1 < n;
   const double x0 = std::log(r[i]), y0 = std::log(v[i]);
@@ -114,7 +115,7 @@ inline double log_slope(const std::vector<double>& r, const std::vector<double>&
   }
   if (has_right) return (std::log(v[i + 1]) - y0) / (std::log(r[i + 1]) - x0);
   if (has_left) return (y0 - std::log(v[i - 1])) / (x0 - std::log(r[i - 1]));
-  return 0.0;
+  return alone;
 }
 
 }  // namespace detail
@@ -172,7 +173,7 @@ inline double log_slope(const std::vector<double>& r, const std::vector<double>&
     if (r[i] == 0.0) {
       ring.beta = 1.0 / (jg + 1.0);
     } else {
-      ring.beta = 2.0 * xi[i] * detail::log_slope(r, edge.velocity, i) / (g[i] * r[i]);
+      ring.beta = 2.0 * xi[i] * detail::log_slope(r, edge.velocity, i, 1.0) / (g[i] * r[i]);
       ring.beta_t = 2.0 * xi[i] * detail::log_slope(r, edge.temperature, i) / (g[i] * r[i]);
     }
     StationCoefficients c;
