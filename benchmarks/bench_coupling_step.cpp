@@ -1,5 +1,5 @@
 // One coupled DSMC-DEM step (coupling/coupler.hpp) at a stage-4-like scale
-// (plume-surface-dsmc-dem.txt section II F, stage 4): an axisymmetric, radially weighted
+// (Bajpai et al. 2024 section II F, stage 4): an axisymmetric, radially weighted
 // plume-like grid (x = axis 0-5 m, r <= 4 m, 50 x 40 = 2000 cells, 10 cm cells) holding
 // ~1e5 simulated water-vapour molecules (VHS + Larsen-Borgnakke, a 300 K gas drifting at
 // 1000 m/s along the axis, diffuse walls) and 1e4 grains of 50-100 um diameter in a layer
@@ -59,7 +59,7 @@ SprayDem make_grains(int count, int sub_steps) {
 }
 
 // The phases are timed in CPU time of the calling thread (all the work with
-// OMP_NUM_THREADS=1): on the shared machine the wall clock counts other helpers' work too.
+// OMP_NUM_THREADS=1): on a busy machine the wall clock counts other processes' work too.
 struct Clock {
   using time_point = double;
   static double now() noexcept {

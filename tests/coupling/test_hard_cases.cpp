@@ -1,4 +1,4 @@
-// Hard cases of the free-molecular sphere (issue 16): the coefficients, the tables and the
+// Hard cases of the free-molecular sphere: the coefficients, the tables and the
 // exchange from S = 0 to S = 1e8, against the limits theory gives - Epstein drag at S -> 0,
 // the hypersonic asymptotes S C_D -> 2S + 2/S, S St' -> S/8 + 1/(16 S), r' -> 2 + 1/S^2 and
 // the heat flux -> 1/2 alpha rho U^3 pi a^2 as S -> infinity - and the monotonicity of
@@ -165,7 +165,7 @@ TEST_CASE(
     CHECK(std::abs(ex.force.x() * 0.8 + ex.force.z() * 0.6) <= 1e-15 * f);
     CHECK(f >= last_force);
     last_force = f;
-    // The heat equals the independent finite form of PHYSICS-NOTES A at every S.
+    // The heat equals the independent finite form of docs/physics-notes.md A at every S.
     const double direct = sphere_heat_rate_direct(gas, grain, alpha);
     CHECK(ex.heat_rate == regolith::test::rel(direct, 1e-12));
     if (s > 0 && s < 1e-4) {

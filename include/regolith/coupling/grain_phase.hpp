@@ -1,4 +1,4 @@
-// The grain phase on the gas grid (plume-surface-dsmc-dem.txt, section II C, eq. 3: the
+// The grain phase on the gas grid (Bajpai et al. 2024, section II C, eq. 3: the
 // interparticle spacing l/d = (pi / (6 alpha_d))^(1/3) from the volume fraction alpha_d, which
 // must stay small for the isolated-sphere drag and heat to hold; section III, Fig. 25: the
 // volume fraction over the domain). Batch-means standard errors as Bird 1994, section 1.5, and
@@ -104,7 +104,11 @@ struct CellLayout {
 
 /// The layout of the gas examples' axisymmetric VTK files (examples/plume_impingement): the
 /// radius along VTK x (fastest), the axis along VTK y, vectors written (radial, axial, azimuthal).
-[[nodiscard]] inline CellLayout meridian_plane_layout(const gas::AxisymmetricGrid& grid) {
+/// Any grid that numbers its (x, r) cells i + nx j (gas::AxisymmetricGrid,
+/// gas::GradedAxisymmetricGrid).
+template <class Grid>
+  requires Grid::axisymmetric
+[[nodiscard]] CellLayout meridian_plane_layout(const Grid& grid) {
   const int nx = grid.cells()[0], nr = grid.cells()[1];
   CellLayout l;
   l.order.reserve(static_cast<std::size_t>(nx) * static_cast<std::size_t>(nr));

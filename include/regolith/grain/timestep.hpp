@@ -1,4 +1,4 @@
-// DEM time-step criteria (PHYSICS-NOTES E; plume-surface-dsmc-dem.txt section II B: "a
+// DEM time-step criteria (docs/physics-notes.md E; Bajpai et al. 2024 section II B: "a
 // fraction of the time period of an undamped spring-mass system", and Table III).
 //
 // Table III of the reference lists, for 2700 kg/m^3 grains and k = 8000 kg/s^2, steps
@@ -9,7 +9,7 @@
 // time t_c = T0/2). The 5 mm entry (2.5e-5 s) is 5.9% above this rule (2.36e-5 s): a
 // misprint or a different rounding; tests/grain/test_timestep.cpp states it.
 //
-// The critical step (issue 13: "time steps reported as critical are safe"). Velocity Verlet
+// The critical step: a time step reported as critical must be safe, not only stable. Velocity Verlet
 // for a spring of frequency omega0 = sqrt(k/m) is stable for omega0 dt < 2 (damped:
 // (2/omega0)(sqrt(1 + zeta^2) - zeta)), but a stable step is not a safe one for an impact.
 // Inside a linear contact the scheme conserves Q = v^2 + omega0^2 (1 - (omega0 dt)^2/4) delta^2
@@ -81,7 +81,7 @@ namespace regolith::grain {
 }
 
 /// Hertz contact duration of an elastic impact at normal speed v:
-/// t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5} (PHYSICS-NOTES E). The constant is
+/// t_c = 2.868 (m*^2 / (R* E*^2 v))^{1/5} (docs/physics-notes.md E). The constant is
 /// 2 (delta_max/v) int_0^1 dx / sqrt(1 - x^{5/2}) = (4/5) sqrt(pi) Gamma(2/5)/Gamma(9/10) (15/16)^{2/5}.
 [[nodiscard]] inline double hertz_contact_time(double effective_mass, double effective_radius, double effective_youngs,
                                                double speed) {
