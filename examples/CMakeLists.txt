@@ -62,6 +62,15 @@ if(REGOLITH_BUILD_TESTS AND TARGET accuracy_cost)
                                                        ENVIRONMENT "REGOLITH_QUIET=1")
 endif()
 
+# The wall layer alone at a stagnation point (docs/wall-layer.md; well under a second): the
+# program fails on bad input or a layer that does not converge.
+if(REGOLITH_BUILD_TESTS AND TARGET wall_layer)
+  add_test(NAME example_wall_layer
+           COMMAND wall_layer --edge stagnation --strain 5000 --pressure 4000 --edge-temperature 2000
+                   --wall-temperature 200 --radius 0.1 --out ${CMAKE_CURRENT_BINARY_DIR}/wall_layer_quick)
+  set_tests_properties(example_wall_layer PROPERTIES LABELS "layer;examples" ENVIRONMENT "REGOLITH_QUIET=1")
+endif()
+
 # The command lines (examples/common/cli.hpp): --help lists every option with its unit, default
 # and range (no float noise: 0.0125, 1e8) and exits 0 without running; an unknown option, a
 # value that is no number, a value outside its range and an unknown choice are refused by name
