@@ -234,10 +234,13 @@ struct SprayWatch {
                                             TrajectorySettings paths = {.max_lines = 200, .id_stride = 25, .every = 50},
                                             double lofted_height = 0.01) {
     paths.ground = sc.frame().ground;
-    return SprayWatch{
-        RadialCrossings({.radii = std::move(radii), .weight = sc.parcel_weight(), .ground = sc.frame().ground}),
-        HeightProfile({.ground = sc.frame().ground, .lofted_height = lofted_height}),
-        TrajectoryRecorder(std::move(paths))};
+    return SprayWatch{RadialCrossings({.radii = std::move(radii),
+                                       .weight = sc.parcel_weight(),
+                                       .ground = sc.frame().ground,
+                                       .speed_bins = 600,    // 1 m/s
+                                       .angle_bins = 720}),  // 0.25 degrees
+                      HeightProfile({.ground = sc.frame().ground, .lofted_height = lofted_height}),
+                      TrajectoryRecorder(std::move(paths))};
   }
 
   template <class Scene>

@@ -468,13 +468,28 @@ class RadialCrossings {
       }
     }
   }
-  /// PNG of write_histograms_csv's file: speed and angle distributions, one curve per cylinder.
+  /// PNG of write_histograms_csv's file: speed and angle distributions, one curve per cylinder,
+  /// each axis spanning the bins that hold grains (one empty bin either side).
   /// Returns false (the script left next to the PNG) when gnuplot is absent or fails.
   bool plot_histograms(const std::string& histograms_csv, const std::string& png) const {
+    const io::CsvTable t = io::read_csv(histograms_csv);
+    const std::size_t quantity = t.column("quantity"), lo = t.column("bin_lo"), hi = t.column("bin_hi"),
+                      fraction = t.column("real_fraction");
     std::string s =
         "set terminal pngcairo size 1200,500 noenhanced\nset datafile separator ','\nset output '" + png +
         "'\nset multiplot layout 1,2\nset ylabel 'fraction of real grains crossing outward'\nset key top right\n";
     for (int qi = 0; qi < 2; ++qi) {
+      double first = std::numeric_limits<double>::infinity(), last = -first, width = 0.0;
+      for (const auto& r : t.rows)
+        if (r[quantity] == qi) {
+          width = r[hi] - r[lo];
+          if (r[fraction] > 0.0) first = std::min(first, r[lo]), last = std::max(last, r[hi]);
+        }
+      if (first < last)
+        s +=
+            "set xrange [" + detail::gnuplot_number(first - width) + ":" + detail::gnuplot_number(last + width) + "]\n";
+      else
+        s += "set xrange [*:*]\n";
       s += qi == 0 ? "set xlabel 'grain speed |v| [m/s]'\nset title 'speed at the cylinders r = R'\nplot "
                    : "set xlabel 'angle of movement atan2(v_x, v_r) [degrees]'\nset title 'trajectory angle'\nplot ";
       for (std::size_t k = 0; k < s_.radii.size(); ++k) {
