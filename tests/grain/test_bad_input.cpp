@@ -109,3 +109,38 @@ TEST_CASE("Dem::outlet_count names the wall index and its range (no std::out_of_
   CHECK(sim.outlet_count(outlet) == 0);
   CHECK_THROWS_NAMING(static_cast<void>(sim.outlet_count(outlet + 1)), regolith::invalid_argument, "wall");
 }
+
+namespace {
+DemSettings millisecond_settings() {
+  DemSettings settings;
+  settings.time_step = 1e-3;
+  settings.domain = {Vec3::Constant(-0.1), Vec3::Constant(0.1)};
+  return settings;
+}
+}  // namespace
+
+TEST_CASE("HertzMindlin refuses a bound impact speed <= 0 or non-finite: its critical step would be unbounded") {
+  const DemSettings settings = millisecond_settings();
+  const Material m = Material::lunar_regolith();
+  const PairProperties pp = pair_properties(m, m);
+  // A Hertz contact at impact speed v has omega0 ~ v^{1/5}: the step bound of v = 0 would be
+  // infinite, so a 1 ms step for 1 mm grains would pass. Refused when the law is used.
+  for (const double v : {0.0, -1.0, kNaN, std::numeric_limits<double>::infinity()}) {
+    CAPTURE(v);
+    CHECK_THROWS_NAMING(HertzMindlin{v}.params(pp), invalid_argument, "HertzMindlin::max_impact_speed [m/s]");
+    CHECK_THROWS_NAMING((Dem<HertzMindlin>({m}, settings, HertzMindlin{v})), invalid_argument,
+                        "HertzMindlin::max_impact_speed [m/s]");
+  }
+  // With a bound speed the 1 ms step is refused for a 1 mm grain: its critical step is below
+  // the Hertz contact time of a 1 m/s impact (closed form, ~10 us).
+  Dem<HertzMindlin> hertz({m}, settings, HertzMindlin{1.0});
+  GrainInit g;
+  g.radius = 0.5e-3;
+  CHECK_THROWS_NAMING(hertz.insert(g), invalid_argument, "DEM time step [s] = 0.001");
+  const double mass = m.density * 4.0 / 3.0 * std::numbers::pi * std::pow(g.radius, 3);
+  CHECK(hertz.critical_step_for(g.radius) < hertz_contact_time(0.5 * mass, 0.5 * g.radius, pp.effective_youngs, 1.0));
+  CHECK_THROWS_NAMING(HertzMindlin{1.0}.critical_step(HertzMindlin{1.0}.params(pp), 0.0, 1e-3), invalid_argument,
+                      "effective mass [kg] = 0");
+  CHECK_THROWS_NAMING(HertzMindlin{1.0}.critical_step(HertzMindlin{1.0}.params(pp), 1e-6, -1e-3), invalid_argument,
+                      "effective radius [m] = -0.001");
+}

@@ -286,9 +286,10 @@ struct LinearSpringDashpot {
 /// F_n = (4/3) E* sqrt(R*) delta^{3/2} + 2 sqrt(5/6) beta sqrt(S_n m*) delta_dot,
 /// F_t = -S_t xi - 2 sqrt(5/6) beta sqrt(S_t m*) v_t, beta = -ln e / sqrt(pi^2 + ln^2 e).
 /// The stiffness grows with overlap, so the stability limit needs an impact speed:
-/// max_impact_speed sets the overlap (Hertz delta_max) at which the tangent stiffness is taken.
+/// max_impact_speed sets the overlap (Hertz delta_max) at which the tangent stiffness is taken;
+/// it must be finite and > 0: omega0 grows as v^{1/5}, so v = 0 would bound no step at all.
 struct HertzMindlin {
-  double max_impact_speed = 1.0;  ///< m/s, for critical_step only
+  double max_impact_speed = 1.0;  ///< m/s, for critical_step only (> 0, finite)
 
   struct Params {
     double e_star, g_star, mu, beta;
@@ -296,7 +297,9 @@ struct HertzMindlin {
   using History = Vec3;
   static constexpr bool enabled = true;
 
+  /// Throws invalid_argument unless max_impact_speed is finite and > 0.
   [[nodiscard]] Params params(const PairProperties& pp) const {
+    require_positive("HertzMindlin::max_impact_speed [m/s]", max_impact_speed);
     return {pp.effective_youngs, pp.effective_shear, pp.friction, damping_ratio_from_restitution(pp.restitution)};
   }
 
@@ -334,8 +337,10 @@ struct HertzMindlin {
   /// stability limits and the no-energy-gain limit of a normal impact (verlet_impact_limit)
   /// with omega0^2 = S_n(delta_max) / m*. Impacts slower than max_impact_speed see a softer
   /// contact and are safe at this step; faster ones are not covered.
-  [[nodiscard]] double critical_step(const Params& p, double m_eff, double r_eff) const noexcept {
-    const double v = max_impact_speed;
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double r_eff) const {
+    const double v = require_positive("HertzMindlin::max_impact_speed [m/s]", max_impact_speed);
+    require_positive("effective mass [kg]", m_eff);
+    require_positive("effective radius [m]", r_eff);
     const double delta = std::pow(15.0 * m_eff * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4);
     const double root = std::sqrt(r_eff * delta);
     const double sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
