@@ -144,3 +144,22 @@ TEST_CASE("HertzMindlin refuses a bound impact speed <= 0 or non-finite: its cri
   CHECK_THROWS_NAMING(HertzMindlin{1.0}.critical_step(HertzMindlin{1.0}.params(pp), 1e-6, -1e-3), invalid_argument,
                       "effective radius [m] = -0.001");
 }
+
+TEST_CASE("LinearSpringDashpot refuses a negative or non-finite tangential rate and a non-finite normal one") {
+  const DemSettings settings = millisecond_settings();
+  const Material m = Material::lunar_regolith();
+  const PairProperties pp = pair_properties(m, m);
+  // A negative tangential dashpot pushes the sliding contact along (energy from nothing).
+  CHECK_THROWS_NAMING((LinearSpringDashpot{-1.0, -5.0}.params(pp)), invalid_argument,
+                      "LinearSpringDashpot::gamma_t [1/s] = -5");
+  CHECK_THROWS_NAMING((Dem<LinearSpringDashpot>({m}, settings, LinearSpringDashpot{-1.0, -5.0})), invalid_argument,
+                      "LinearSpringDashpot::gamma_t [1/s] = -5");
+  CHECK_THROWS_NAMING((LinearSpringDashpot{-1.0, kNaN}.params(pp)), invalid_argument, "LinearSpringDashpot::gamma_t");
+  // gamma_n < 0 selects the damping from the restitution; NaN or inf is no choice at all.
+  CHECK_THROWS_NAMING((LinearSpringDashpot{kNaN, 0.0}.params(pp)), invalid_argument,
+                      "LinearSpringDashpot::gamma_n [1/s] = nan");
+  CHECK_THROWS_NAMING((LinearSpringDashpot{std::numeric_limits<double>::infinity(), 0.0}.params(pp)), invalid_argument,
+                      "LinearSpringDashpot::gamma_n [1/s] = inf");
+  CHECK_NOTHROW(static_cast<void>(LinearSpringDashpot{-1.0, 0.0}.params(pp)));
+  CHECK_NOTHROW(static_cast<void>(LinearSpringDashpot{50.0, 10.0}.params(pp)));
+}

@@ -222,7 +222,11 @@ struct LinearSpringDashpot {
   using History = Vec3;
   static constexpr bool enabled = true;
 
+  /// Throws invalid_argument for a negative or non-finite gamma_t (a dashpot that pushes a
+  /// sliding contact along) and a non-finite gamma_n (< 0 selects the restitution's damping).
   [[nodiscard]] Params params(const PairProperties& pp) const {
+    require_finite("LinearSpringDashpot::gamma_n [1/s]", gamma_n);
+    require_non_negative("LinearSpringDashpot::gamma_t [1/s]", gamma_t);
     const double zeta = damping_ratio_from_restitution(pp.restitution);
     const double inv_kt = pp.tangential_stiffness > 0.0 ? 1.0 / pp.tangential_stiffness : 0.0;
     if (gamma_n >= 0.0)
