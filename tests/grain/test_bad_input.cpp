@@ -110,6 +110,23 @@ TEST_CASE("Dem::outlet_count names the wall index and its range (no std::out_of_
   CHECK_THROWS_NAMING(static_cast<void>(sim.outlet_count(outlet + 1)), regolith::invalid_argument, "wall");
 }
 
+TEST_CASE(
+    "verlet_stability_limit and verlet_impact_limit refuse a massless or springless oscillator and negative damping") {
+  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, 0.0, 0.1), invalid_argument, "mass [kg] = 0");
+  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, -1e-6, 0.1), invalid_argument, "mass [kg] = -9.99");
+  CHECK_THROWS_NAMING(verlet_stability_limit(0.0, 1e-6, 0.1), invalid_argument, "stiffness [N/m] = 0");
+  CHECK_THROWS_NAMING(verlet_stability_limit(kNaN, 1e-6, 0.1), invalid_argument, "stiffness [N/m] = nan");
+  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, 1e-6, -0.1), invalid_argument, "damping ratio zeta = -0.1");
+  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, 1e-6, kNaN), invalid_argument, "damping ratio zeta = nan");
+  CHECK_THROWS_NAMING(verlet_impact_limit(8000.0, 0.0, 0.5), invalid_argument, "mass [kg] = 0");
+  CHECK_THROWS_NAMING(verlet_impact_limit(-8000.0, 1e-6, 0.5), invalid_argument, "stiffness [N/m] = -8000");
+  CHECK_THROWS_NAMING(verlet_impact_limit(8000.0, 1e-6, kNaN), invalid_argument, "restitution = nan");
+  // The undamped limit is 2/omega0 (PHYSICS-NOTES E), the critically damped one (sqrt 2 - 1) 2/omega0.
+  CHECK(verlet_stability_limit(8000.0, 2e-6, 0.0) == doctest::Approx(2.0 / std::sqrt(8000.0 / 2e-6)).epsilon(1e-15));
+  CHECK(verlet_stability_limit(8000.0, 2e-6, 1.0) ==
+        doctest::Approx((std::sqrt(2.0) - 1.0) * 2.0 / std::sqrt(8000.0 / 2e-6)).epsilon(1e-15));
+}
+
 namespace {
 DemSettings millisecond_settings() {
   DemSettings settings;

@@ -65,8 +65,13 @@ struct LaneContact {
 };
 
 /// Stability limit of velocity Verlet for a damped oscillator of stiffness k, mass m and
-/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (PHYSICS-NOTES E).
-[[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) noexcept {
+/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (PHYSICS-NOTES E). Needs
+/// k > 0 and m > 0 (omega0 finite and non-zero) and zeta >= 0: a negative ratio is a dashpot
+/// that feeds the oscillation, unstable at any step, and the formula would give a longer one.
+[[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("mass [kg]", mass);
+  require_non_negative("damping ratio zeta", zeta);
   const double omega0 = std::sqrt(stiffness / mass);
   return 2.0 / omega0 * (std::sqrt(1.0 + zeta * zeta) - zeta);
 }
@@ -76,7 +81,8 @@ struct LaneContact {
 /// 1 + (omega0 dt)^2/4 on the rebound energy, equals the dashpot's loss 1/e^2; 0.75 keeps a
 /// margin below the worst rebound measured over entry phases (docs/grain.md, "The critical
 /// time step"); 0.14 floors it for e -> 1, where no step is free of the onset gain.
-[[nodiscard]] inline double verlet_impact_step_factor(double restitution) noexcept {
+[[nodiscard]] inline double verlet_impact_step_factor(double restitution) {
+  require_probability("restitution", restitution);
   constexpr double safety = 0.75, floor = 0.14;
   const double e = std::clamp(restitution, 1e-12, 1.0);
   return std::max(floor, safety * std::min(1.0, 2.0 * std::sqrt(1.0 - e * e) / e));
@@ -85,7 +91,9 @@ struct LaneContact {
 /// Largest velocity-Verlet step at which a normal impact on a spring of stiffness k and
 /// mass m with restitution e does not rebound faster than it came in: dt = C(e) / omega0
 /// (above), at most the stability limit of the damped oscillator.
-[[nodiscard]] inline double verlet_impact_limit(double stiffness, double mass, double restitution) noexcept {
+[[nodiscard]] inline double verlet_impact_limit(double stiffness, double mass, double restitution) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("mass [kg]", mass);
   return verlet_impact_step_factor(restitution) / std::sqrt(stiffness / mass);
 }
 
@@ -272,7 +280,7 @@ struct LinearSpringDashpot {
   /// in a normal impact: verlet_impact_limit) and the tangential stability limit. With rotation the tangential
   /// spring acts on the reduced mass (2/7) m* for any two solid spheres, so k_t = (2/7) k_n
   /// gives the normal frequency and Table II's k_t = k_n a sqrt(7/2) higher one.
-  [[nodiscard]] double critical_step(const Params& p, double m_eff, double /*r_eff*/) const noexcept {
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double /*r_eff*/) const {
     const double zeta = p.zeta >= 0.0 ? p.zeta : 0.5 * p.damp_mass * m_eff / std::sqrt(p.kn * m_eff);
     double dt = std::min(verlet_stability_limit(p.kn, m_eff, zeta),
                          verlet_impact_limit(p.kn, m_eff, detail::restitution_of_damping_ratio(zeta)));
