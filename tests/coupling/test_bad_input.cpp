@@ -137,3 +137,15 @@ TEST_CASE("absurdly large speed ratios give the exact asymptotes, not inf/inf = 
   CHECK(reduced_drag_coefficient(1e49, 0.0, 0.0) / 1e49 == doctest::Approx(2.0).epsilon(1e-15));
   CHECK(recovery_factor(1e49) == doctest::Approx(2.0).epsilon(1e-15));
 }
+
+TEST_CASE("heat_capacity_ratio refuses negative and non-finite internal degrees of freedom") {
+  // gamma = (5 + zeta)/(3 + zeta): zeta = -3 would divide by zero, -4 give gamma = -1.
+  CHECK_THROWS_NAMING(heat_capacity_ratio(-3.0), invalid_argument, "internal_dof = -3");
+  CHECK_THROWS_NAMING(heat_capacity_ratio(-0.5), invalid_argument, "internal_dof = -0.5");
+  CHECK_THROWS_NAMING(heat_capacity_ratio(kNaN), invalid_argument, "internal_dof = nan");
+  CHECK_THROWS_NAMING(heat_capacity_ratio(kInf), invalid_argument, "internal_dof = inf");
+  // Still a constant expression for valid input: monatomic 5/3, diatomic with rotation 7/5.
+  static_assert(heat_capacity_ratio(2.0) == 7.0 / 5.0);
+  CHECK(heat_capacity_ratio(0.0) == 5.0 / 3.0);
+  CHECK_THROWS_NAMING(recovery_temperature(300.0, 1.0, -3.0), invalid_argument, "internal_dof = -3");
+}

@@ -131,8 +131,13 @@ inline double recovery_factor(double s) {
   return ((2.0 * s2 + 1.0) * a + (2.0 * s2 - 1.0) / (2.0 * s2) * e) / (s2 * a + 0.5 * e);
 }
 
-/// Ratio of specific heats gamma = (5 + zeta)/(3 + zeta) for zeta internal degrees of freedom.
-constexpr double heat_capacity_ratio(double internal_dof) noexcept {
+/// Ratio of specific heats gamma = (5 + zeta)/(3 + zeta) for zeta >= 0 internal degrees of
+/// freedom (finite). zeta = -3 would divide by zero and zeta < -3 give gamma < 1; a negative
+/// count of degrees of freedom is no gas at all, so any zeta < 0 is refused by name. A
+/// constant expression for valid zeta; a refused one is a compile error there.
+constexpr double heat_capacity_ratio(double internal_dof) {
+  if (!(internal_dof >= 0.0 && internal_dof <= std::numeric_limits<double>::max()))
+    regolith::detail::throw_invalid("internal_dof", internal_dof, ">= 0, finite");
   return (5.0 + internal_dof) / (3.0 + internal_dof);
 }
 
