@@ -188,3 +188,36 @@ TEST_CASE("per-cell, per-face and per-element queries of a Dsmc name the index a
   const auto walls = BoxWalls(grid, Diffuse{});
   CHECK_THROWS_NAMING(static_cast<void>(walls.face(3, Side::lower)), regolith::invalid_argument, "face axis");
 }
+
+TEST_CASE("a zero mole fraction is legal in any position of a mixture whose fractions sum to more than zero") {
+  const Mixture zero_first({{species("N2"), 0.0}, {species("O2"), 1.0}});
+  CHECK(zero_first.mole_fraction(0) == 0.0);
+  CHECK(zero_first.mole_fraction(1) == 1.0);
+  CHECK(zero_first.mean_mass() == species("O2").mass);
+  const Mixture zero_last({{species("O2"), 1.0}, {species("N2"), 0.0}});
+  CHECK(zero_last.mean_mass() == zero_first.mean_mass());
+  Mixture built;  // built one species at a time: the sum is checked once the list is used
+  built.add(species("N2"), 0.0).add(species("O2"), 0.5);
+  CHECK(built.mole_fraction(1) == 1.0);
+  // Negative and non-finite fractions are still refused by name, wherever they stand.
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), -1.0}}), invalid_argument,
+                      "mole fraction of O2 = -1");
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), kInf}}), invalid_argument,
+                      "mole fraction of O2 = inf");
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), 0.0}}), invalid_argument, "sum to zero");
+  // A gas of the zero-first mixture loads only O2: the N2 share of every cell is exactly 0.
+  CartesianGrid3 grid({0, 0, 0}, {1e-3, 1e-3, 1e-3}, {2, 2, 2});
+  Dsmc sim(grid, zero_first, Vhs(zero_first), NoInternal{}, DsmcSettings{1e-7, 1e6, 1},
+           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular}));
+  sim.load(GasState{.number_density = 1e20, .temperature = 300});
+  REQUIRE(sim.store().size() > 50000);
+  Index o2 = 0;
+  for (Index i = 0; i < sim.store().size(); ++i) o2 += sim.store().species(i) == 1;
+  CHECK(o2 == sim.store().size());
+  // A mixture whose fractions are all zero is refused by the engine that would use it.
+  Mixture none;
+  none.add(species("N2"), 0.0);
+  CHECK_THROWS_NAMING(Dsmc(grid, none, Vhs(none), NoInternal{}, DsmcSettings{1e-7, 1e9, 1},
+                           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular})),
+                      invalid_argument, "sum to zero");
+}

@@ -133,6 +133,7 @@ class Dsmc {
         store_(check_weight(settings.weight),
                StoreLayout{Exchange::stores_rotation, exchange_.vibrational_modes(), mixture_.size() > 1}),
         fields_(mixture_.species(), exchange_.vibrational_modes() > 0) {
+    mixture_.validate();  // one built by add() has not been checked as a whole
     require_positive("time step [s]", settings.time_step);
     require(grid_.cell_count() > 0, "the grid has no cells");
     require(model_.species_count() == static_cast<int>(mixture_.size()),

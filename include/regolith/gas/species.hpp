@@ -118,17 +118,26 @@ class Mixture {
   Mixture(Species s) : species_{std::move(s)}, fractions_{1.0} { validate(); }  // NOLINT(implicit)
   Mixture(std::initializer_list<std::pair<Species, double>> parts) {
     for (const auto& [s, x] : parts) add(s, x);
-    validate();  // an empty list
+    validate();  // the whole list: not empty, fractions summing to more than zero
   }
-  /// Adds a species with a (not yet normalised) mole fraction >= 0.
+  /// Adds a species with a (not yet normalised) mole fraction >= 0. A zero fraction is legal
+  /// (a species listed but absent); only the finished list must sum to more than zero, so
+  /// the sum is checked by validate(), not here: {N2: 0, O2: 1} passes through a first
+  /// species whose partial sum is zero.
   Mixture& add(Species s, double mole_fraction) {
     require_non_negative("mole fraction of " + s.name, mole_fraction);
     s.validate();
     for (const auto& t : species_) require(t.name != s.name, "species '" + s.name + "' appears twice in a mixture");
     species_.push_back(std::move(s));
     fractions_.push_back(mole_fraction);
-    validate();
     return *this;
+  }
+  /// Throws invalid_argument unless the mixture has a species and its fractions sum to more
+  /// than zero (the list constructors call it; an engine calls it for a mixture built by add()).
+  void validate() const {
+    require(!species_.empty(), "a mixture needs at least one species");
+    require(total() > 0.0, "the mole fractions of a mixture sum to zero (at least one must be > 0)");
+    for (const auto& s : species_) s.validate();
   }
 
   [[nodiscard]] std::span<const Species> species() const noexcept { return species_; }
@@ -160,11 +169,6 @@ class Mixture {
     double t = 0.0;
     for (const double x : fractions_) t += x;
     return t;
-  }
-  void validate() const {
-    require(!species_.empty(), "a mixture needs at least one species");
-    require(total() > 0.0, "the mole fractions of a mixture sum to zero");
-    for (const auto& s : species_) s.validate();
   }
   std::vector<Species> species_;
   std::vector<double> fractions_;
