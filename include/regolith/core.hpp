@@ -3,6 +3,7 @@
 #include "regolith/core/constants.hpp"
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/memory.hpp"
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/progress.hpp"
 #include "regolith/core/random.hpp"

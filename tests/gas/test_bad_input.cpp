@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <regolith/core/memory.hpp>
 #include <regolith/gas/axisymmetric.hpp>
 #include <regolith/gas/collision.hpp>
 #include <regolith/gas/dsmc.hpp>
@@ -220,4 +221,38 @@ TEST_CASE("a zero mole fraction is legal in any position of a mixture whose frac
   CHECK_THROWS_NAMING(Dsmc(grid, none, Vhs(none), NoInternal{}, DsmcSettings{1e-7, 1e9, 1},
                            BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular})),
                       invalid_argument, "sum to zero");
+}
+
+TEST_CASE("Dsmc::load refuses a fill the store cannot hold, naming the molecules and bytes, before allocating") {
+  const Mixture mix{{species("N2"), 1.0}};
+  CartesianGrid3 grid({0, 0, 0}, {1, 1, 1}, {4, 4, 4});
+  Dsmc sim(grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{1e-7, 1e10, 1},
+           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular}));
+  // 1e21 m^-3 in 1 m^3 at F_N = 1e10: 1e11 molecules of 52 bytes (positions, velocities and
+  // cell keys of a single species without internal modes), 5.2e12 bytes.
+  CHECK(sim.store().bytes_per_molecule() == 52.0);
+  CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 1e21, .temperature = 300}), invalid_argument,
+                      "100000000000 molecules");
+  CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 1e21, .temperature = 300}), invalid_argument,
+                      "5200000000000 bytes");
+  CHECK(sim.store().size() == 0);
+  // 4e9 molecules fit the 32-bit cell offsets (at most 4294967295) but need 2.08e11 bytes:
+  // refused by the memory limit on any machine with less than twice that installed.
+  const double needed = 4e9 * 52.0;
+  if (needed > 0.5 * static_cast<double>(physical_memory_bytes())) {
+    CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 4e19, .temperature = 300}), invalid_argument,
+                        "half the physical memory");
+  }
+  CHECK(sim.store().size() == 0);
+  // Partial fills add up: a second load is checked with the molecules already held.
+  sim.load(GasState{.number_density = 1e14, .temperature = 300});
+  CHECK(sim.store().size() == doctest::Approx(1e4).epsilon(0.05));
+  // A source is checked each step before it emits: 1e25 m^-3 at 300 K through 1 m^2 is
+  // n vmp / (2 sqrt pi) = 1.2e27 molecules per second, 1.2e12 simulated in a 1e-5 s step.
+  Dsmc open(
+      grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{1e-5, 1e10, 1},
+      FaceInflow(Box{Vec3(0, 0, 0), Vec3(0, 1, 1)}, Vec3::UnitX(), InflowState{1e25, 300, Vec3::Zero()}, mix[0].mass),
+      BoxWalls(grid, Diffuse{}).vacuum(0, Side::lower));
+  CHECK_THROWS_NAMING(open.run(1), invalid_argument, "a source's emission this step");
+  CHECK(open.store().size() == 0);
 }

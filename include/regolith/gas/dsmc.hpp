@@ -36,6 +36,7 @@
 
 #include "regolith/core/constants.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/memory.hpp"
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/random.hpp"
 #include "regolith/gas/axisymmetric.hpp"
@@ -191,19 +192,33 @@ class Dsmc {
     double acc = 0;
     for (std::size_t s = 0; s < ns; ++s) cumulative[s] = (acc += mixture_.mole_fraction(s));
     const double sg_max = initial_sigma_g_max(t_max);
-    const std::uint64_t stream = (std::uint64_t{1} << 62) + load_calls_++;
+    // The volume of each cell inside the region, and the molecules they will hold: a fill the
+    // store cannot index or the machine cannot hold is refused before anything is created
+    // (each cell rounds its expected count up by at most one molecule).
+    std::vector<double> volumes(ncells_, 0.0);
+    double molecules = static_cast<double>(store_.size());
     for (std::uint32_t c = 0; c < ncells_; ++c) {
       const Box box = grid_.cell_box(c).intersection(region);
-      double vol;
       if constexpr (axisymmetric_) {
         // (x, r) rectangle of an annulus: volume pi (r1^2 - r0^2) dx.
         const double dx = box.upper[0] - box.lower[0];
-        vol = dx > 0 && box.upper[1] > box.lower[1]
-                  ? std::numbers::pi * (box.upper[1] * box.upper[1] - box.lower[1] * box.lower[1]) * dx
-                  : 0.0;
+        volumes[c] = dx > 0 && box.upper[1] > box.lower[1]
+                         ? std::numbers::pi * (box.upper[1] * box.upper[1] - box.lower[1] * box.lower[1]) * dx
+                         : 0.0;
       } else {
-        vol = box.volume();
+        volumes[c] = box.volume();
       }
+      if (volumes[c] > 0)
+        molecules += std::ceil(state.number_density * volumes[c] / (settings_.weight * weight_factor(c)));
+    }
+    require_store_fits("Dsmc::load (number density x volume / (F_N x cell weight))", molecules, "molecules",
+                       store_.bytes_per_molecule(), static_cast<double>(max_store_molecules),
+                       "its cell offsets are 32-bit");
+    store_.reserve(static_cast<Index>(molecules));
+    const std::uint64_t stream = (std::uint64_t{1} << 62) + load_calls_++;
+    for (std::uint32_t c = 0; c < ncells_; ++c) {
+      const Box box = grid_.cell_box(c).intersection(region);
+      const double vol = volumes[c];
       if (!(vol > 0)) continue;
       Rng rng(settings_.seed, stream, c);
       const double expected = state.number_density * vol / (settings_.weight * weight_factor(c));
@@ -598,6 +613,17 @@ class Dsmc {
                   const int s = source_species_[src];
                   const double base = source_weight_[src];
                   const Species& sp = mixture_[static_cast<std::size_t>(s)];
+                  if constexpr (requires { b.number_rate(); }) {
+                    // At most rate dt / (F_N w_min) this step: a source's zones take the
+                    // grid's weights (or weight 1 at emit_weight_), never below the smallest
+                    // cell weight w_min. Refused before the source creates any.
+                    const double step_molecules =
+                        std::ceil(b.number_rate() * settings_.time_step / (settings_.weight * emit_weight_));
+                    require_store_fits("a source's emission this step (number rate x dt / (F_N x weight))",
+                                       static_cast<double>(store_.size()) + step_molecules, "molecules",
+                                       store_.bytes_per_molecule(), static_cast<double>(max_store_molecules),
+                                       "its cell offsets are 32-bit");
+                  }
                   Rng rng(settings_.seed, (std::uint64_t{1} << 60) + static_cast<std::uint64_t>(step_), k);
                   b.emit(settings_.time_step, settings_.weight * base, rng, [&](const Emitted& e) {
                     Molecule m;

@@ -54,6 +54,10 @@ inline std::pair<std::uint32_t, std::uint32_t> population_share(const std::uint3
   return {t == 0 ? 0u : cut(t), cut(t + 1)};
 }
 
+/// Most molecules a store may hold: the cell index of a sorted store keeps 32-bit offsets
+/// (CellIndex::start), so a larger store could not be sorted by cell.
+inline constexpr Index max_store_molecules = std::numeric_limits<std::uint32_t>::max();
+
 /// Most vibrational modes a molecule may carry (CH4 has 6 with degeneracy counted).
 inline constexpr int max_vibrational_modes = 8;
 
@@ -127,7 +131,7 @@ class ParticleStore {
   void reserve(Index n) {
     // A count from a computation gone wrong (a negative difference, a cast of a huge double)
     // is refused by name before Eigen or std::vector turn it into bad_alloc or length_error.
-    require_count("molecules to reserve", n, 0, Index{1} << 40);
+    require_count("molecules to reserve", n, 0, max_store_molecules);
     if (n <= capacity_) return;
     capacity_ = n;
     x_.conservativeResize(3, n);
@@ -140,7 +144,10 @@ class ParticleStore {
 
   /// Appends a molecule; returns its index.
   Index insert(const Molecule& m) {
-    if (size_ == capacity_) reserve(std::max<Index>(16, 2 * capacity_));
+    // Doubling stops at the limit; one more past it is refused by reserve().
+    if (size_ == capacity_)
+      reserve(capacity_ < max_store_molecules ? std::min(max_store_molecules, std::max<Index>(16, 2 * capacity_))
+                                              : capacity_ + 1);
     const Index i = size_++;
     store(i, m);
     return i;
@@ -157,7 +164,7 @@ class ParticleStore {
   }
   /// Grows or shrinks to n molecules (new ones uninitialised).
   void resize(Index n) {
-    require_count("molecule count", n, 0, Index{1} << 40);
+    require_count("molecule count", n, 0, max_store_molecules);
     reserve(n);
     size_ = n;
   }
