@@ -6,9 +6,14 @@
 #include "bad_input.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <regolith/core/memory.hpp>
 #include <regolith/gas/axisymmetric.hpp>
+#include <regolith/gas/checkpoint.hpp>
 #include <regolith/gas/collision.hpp>
 #include <regolith/gas/dsmc.hpp>
 #include <regolith/gas/free_molecular_flows.hpp>
@@ -18,6 +23,8 @@
 #include <regolith/gas/particles.hpp>
 #include <regolith/gas/species.hpp>
 #include <regolith/gas/wall_models.hpp>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 using namespace regolith;
@@ -255,4 +262,58 @@ TEST_CASE("Dsmc::load refuses a fill the store cannot hold, naming the molecules
       BoxWalls(grid, Diffuse{}).vacuum(0, Side::lower));
   CHECK_THROWS_NAMING(open.run(1), invalid_argument, "a source's emission this step");
   CHECK(open.store().size() == 0);
+}
+
+TEST_CASE("a checkpoint with a flipped bit in its header, counts or a velocity's exponent gives the file error") {
+  const Mixture mix{{species("N2"), 0.7}, {species("O2"), 0.3}};
+  CartesianGrid3 grid({0, 0, 0}, {3e-3, 2e-3, 2e-3}, {3, 2, 2});
+  const auto make = [&] {
+    return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix), DsmcSettings{2e-7, 1e21 * grid.bounds().volume() / 300, 41},
+                BoxBoundary(grid.bounds(), {Face::periodic, Face::specular, Face::periodic}));
+  };
+  auto sim = make();
+  sim.load(GasState{.number_density = 1e21, .temperature = 2500.0});
+  sim.start_sampling(2);
+  sim.run(3);
+  const auto path = std::filesystem::temp_directory_path() / "regolith_bad_input_flip.ckpt";
+  const auto flipped = std::filesystem::temp_directory_path() / "regolith_bad_input_flipped.ckpt";
+  save_checkpoint(sim, path);
+  std::vector<char> good;
+  {
+    std::ifstream is(path, std::ios::binary);
+    good.assign(std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>());
+  }
+  const std::string_view all(good.data(), good.size());
+  const std::size_t mols = all.find("MOLS");
+  REQUIRE(mols != std::string_view::npos);
+  std::uint64_t n = 0;
+  std::memcpy(&n, good.data() + mols + 4, 8);
+  REQUIRE(n == sim.store().size());
+  // MOLS, the count, the positions (length, 3n doubles), the velocities' length, then the velocities.
+  const std::size_t velocities = mols + 4 + 8 + 8 + 24 * n + 8;
+  std::vector<std::pair<std::size_t, int>> flips;                                       // (byte, bit)
+  for (std::size_t k = 0; k < 16; ++k) flips.emplace_back(k, static_cast<int>(k % 8));  // header
+  for (int bit = 0; bit < 8; ++bit) flips.emplace_back(mols + 4, bit);                  // the molecule count
+  flips.emplace_back(mols + 4 + 5, 3);
+  flips.emplace_back(mols + 12, 1);             // the positions' length
+  flips.emplace_back(all.find("CELL") + 4, 0);  // the NTC cell count
+  for (const std::size_t m : {std::size_t{0}, std::size_t{1}, n / 2, n - 1})
+    for (const int bit : {4, 5, 6, 7}) flips.emplace_back(velocities + 8 * 3 * m + 6, bit);  // exponent, low bits
+  for (const std::size_t m : {std::size_t{0}, n / 3, n - 1})
+    for (const int bit : {0, 3, 6}) flips.emplace_back(velocities + 8 * 3 * m + 7, bit);  // exponent, high bits
+  for (const auto& [at, bit] : flips) {
+    CAPTURE(at);
+    CAPTURE(bit);
+    auto bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ (1 << bit));
+    {
+      std::ofstream os(flipped, std::ios::binary | std::ios::trunc);
+      os.write(bad.data(), static_cast<std::streamsize>(bad.size()));
+    }
+    auto fresh = make();
+    CHECK_THROWS_NAMING(load_checkpoint(fresh, flipped), invalid_argument, "checkpoint");
+    CHECK(fresh.store().size() == 0);
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(flipped);
 }
