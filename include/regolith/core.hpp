@@ -4,6 +4,7 @@
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/core/hash.hpp"
+#include "regolith/core/memory.hpp"
 #include "regolith/core/parallel.hpp"
 #include "regolith/core/progress.hpp"
 #include "regolith/core/stage.hpp"

@@ -6,8 +6,14 @@
 #include "bad_input.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <regolith/core/memory.hpp>
 #include <regolith/gas/axisymmetric.hpp>
+#include <regolith/gas/checkpoint.hpp>
 #include <regolith/gas/collision.hpp>
 #include <regolith/gas/dsmc.hpp>
 #include <regolith/gas/free_molecular_flows.hpp>
@@ -17,6 +23,8 @@
 #include <regolith/gas/particles.hpp>
 #include <regolith/gas/species.hpp>
 #include <regolith/gas/wall_models.hpp>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 using namespace regolith;
@@ -187,4 +195,125 @@ TEST_CASE("per-cell, per-face and per-element queries of a Dsmc name the index a
                       regolith::invalid_argument, "surface element");
   const auto walls = BoxWalls(grid, Diffuse{});
   CHECK_THROWS_NAMING(static_cast<void>(walls.face(3, Side::lower)), regolith::invalid_argument, "face axis");
+}
+
+TEST_CASE("a zero mole fraction is legal in any position of a mixture whose fractions sum to more than zero") {
+  const Mixture zero_first({{species("N2"), 0.0}, {species("O2"), 1.0}});
+  CHECK(zero_first.mole_fraction(0) == 0.0);
+  CHECK(zero_first.mole_fraction(1) == 1.0);
+  CHECK(zero_first.mean_mass() == species("O2").mass);
+  const Mixture zero_last({{species("O2"), 1.0}, {species("N2"), 0.0}});
+  CHECK(zero_last.mean_mass() == zero_first.mean_mass());
+  Mixture built;  // built one species at a time: the sum is checked once the list is used
+  built.add(species("N2"), 0.0).add(species("O2"), 0.5);
+  CHECK(built.mole_fraction(1) == 1.0);
+  // Negative and non-finite fractions are still refused by name, wherever they stand.
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), -1.0}}), invalid_argument,
+                      "mole fraction of O2 = -1");
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), kInf}}), invalid_argument,
+                      "mole fraction of O2 = inf");
+  CHECK_THROWS_NAMING(Mixture({{species("N2"), 0.0}, {species("O2"), 0.0}}), invalid_argument, "sum to zero");
+  // A gas of the zero-first mixture loads only O2: the N2 share of every cell is exactly 0.
+  CartesianGrid3 grid({0, 0, 0}, {1e-3, 1e-3, 1e-3}, {2, 2, 2});
+  Dsmc sim(grid, zero_first, Vhs(zero_first), NoInternal{}, DsmcSettings{1e-7, 1e6, 1},
+           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular}));
+  sim.load(GasState{.number_density = 1e20, .temperature = 300});
+  REQUIRE(sim.store().size() > 50000);
+  Index o2 = 0;
+  for (Index i = 0; i < sim.store().size(); ++i) o2 += sim.store().species(i) == 1;
+  CHECK(o2 == sim.store().size());
+  // A mixture whose fractions are all zero is refused by the engine that would use it.
+  Mixture none;
+  none.add(species("N2"), 0.0);
+  CHECK_THROWS_NAMING(Dsmc(grid, none, Vhs(none), NoInternal{}, DsmcSettings{1e-7, 1e9, 1},
+                           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular})),
+                      invalid_argument, "sum to zero");
+}
+
+TEST_CASE("Dsmc::load refuses a fill the store cannot hold, naming the molecules and bytes, before allocating") {
+  const Mixture mix{{species("N2"), 1.0}};
+  CartesianGrid3 grid({0, 0, 0}, {1, 1, 1}, {4, 4, 4});
+  Dsmc sim(grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{1e-7, 1e10, 1},
+           BoxBoundary(grid.bounds(), {Face::specular, Face::specular, Face::specular}));
+  // 1e21 m^-3 in 1 m^3 at F_N = 1e10: 1e11 molecules of 52 bytes (positions, velocities and
+  // cell keys of a single species without internal modes), 5.2e12 bytes.
+  CHECK(sim.store().bytes_per_molecule() == 52.0);
+  CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 1e21, .temperature = 300}), invalid_argument,
+                      "100000000000 molecules");
+  CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 1e21, .temperature = 300}), invalid_argument,
+                      "5200000000000 bytes");
+  CHECK(sim.store().size() == 0);
+  // 4e9 molecules fit the 32-bit cell offsets (at most 4294967295) but need 2.08e11 bytes:
+  // refused by the memory limit on any machine with less than twice that installed.
+  const double needed = 4e9 * 52.0;
+  if (needed > 0.5 * static_cast<double>(physical_memory_bytes())) {
+    CHECK_THROWS_NAMING(sim.load(GasState{.number_density = 4e19, .temperature = 300}), invalid_argument,
+                        "half the physical memory");
+  }
+  CHECK(sim.store().size() == 0);
+  // Partial fills add up: a second load is checked with the molecules already held.
+  sim.load(GasState{.number_density = 1e14, .temperature = 300});
+  CHECK(sim.store().size() == doctest::Approx(1e4).epsilon(0.05));
+  // A source is checked each step before it emits: 1e25 m^-3 at 300 K through 1 m^2 is
+  // n vmp / (2 sqrt pi) = 1.2e27 molecules per second, 1.2e12 simulated in a 1e-5 s step.
+  Dsmc open(
+      grid, mix, Vhs(mix), NoInternal{}, DsmcSettings{1e-5, 1e10, 1},
+      FaceInflow(Box{Vec3(0, 0, 0), Vec3(0, 1, 1)}, Vec3::UnitX(), InflowState{1e25, 300, Vec3::Zero()}, mix[0].mass),
+      BoxWalls(grid, Diffuse{}).vacuum(0, Side::lower));
+  CHECK_THROWS_NAMING(open.run(1), invalid_argument, "a source's emission this step");
+  CHECK(open.store().size() == 0);
+}
+
+TEST_CASE("a checkpoint with a flipped bit in its header, counts or a velocity's exponent gives the file error") {
+  const Mixture mix{{species("N2"), 0.7}, {species("O2"), 0.3}};
+  CartesianGrid3 grid({0, 0, 0}, {3e-3, 2e-3, 2e-3}, {3, 2, 2});
+  const auto make = [&] {
+    return Dsmc(grid, mix, Vss(mix), LarsenBorgnakke(mix), DsmcSettings{2e-7, 1e21 * grid.bounds().volume() / 300, 41},
+                BoxBoundary(grid.bounds(), {Face::periodic, Face::specular, Face::periodic}));
+  };
+  auto sim = make();
+  sim.load(GasState{.number_density = 1e21, .temperature = 2500.0});
+  sim.start_sampling(2);
+  sim.run(3);
+  const auto path = std::filesystem::temp_directory_path() / "regolith_bad_input_flip.ckpt";
+  const auto flipped = std::filesystem::temp_directory_path() / "regolith_bad_input_flipped.ckpt";
+  save_checkpoint(sim, path);
+  std::vector<char> good;
+  {
+    std::ifstream is(path, std::ios::binary);
+    good.assign(std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>());
+  }
+  const std::string_view all(good.data(), good.size());
+  const std::size_t mols = all.find("MOLS");
+  REQUIRE(mols != std::string_view::npos);
+  std::uint64_t n = 0;
+  std::memcpy(&n, good.data() + mols + 4, 8);
+  REQUIRE(n == sim.store().size());
+  // MOLS, the count, the positions (length, 3n doubles), the velocities' length, then the velocities.
+  const std::size_t velocities = mols + 4 + 8 + 8 + 24 * n + 8;
+  std::vector<std::pair<std::size_t, int>> flips;                                       // (byte, bit)
+  for (std::size_t k = 0; k < 16; ++k) flips.emplace_back(k, static_cast<int>(k % 8));  // header
+  for (int bit = 0; bit < 8; ++bit) flips.emplace_back(mols + 4, bit);                  // the molecule count
+  flips.emplace_back(mols + 4 + 5, 3);
+  flips.emplace_back(mols + 12, 1);             // the positions' length
+  flips.emplace_back(all.find("CELL") + 4, 0);  // the NTC cell count
+  for (const std::size_t m : {std::size_t{0}, std::size_t{1}, n / 2, n - 1})
+    for (const int bit : {4, 5, 6, 7}) flips.emplace_back(velocities + 8 * 3 * m + 6, bit);  // exponent, low bits
+  for (const std::size_t m : {std::size_t{0}, n / 3, n - 1})
+    for (const int bit : {0, 3, 6}) flips.emplace_back(velocities + 8 * 3 * m + 7, bit);  // exponent, high bits
+  for (const auto& [at, bit] : flips) {
+    CAPTURE(at);
+    CAPTURE(bit);
+    auto bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ (1 << bit));
+    {
+      std::ofstream os(flipped, std::ios::binary | std::ios::trunc);
+      os.write(bad.data(), static_cast<std::streamsize>(bad.size()));
+    }
+    auto fresh = make();
+    CHECK_THROWS_NAMING(load_checkpoint(fresh, flipped), invalid_argument, "checkpoint");
+    CHECK(fresh.store().size() == 0);
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(flipped);
 }

@@ -75,6 +75,17 @@ inline void Dsmc<Grid, Model, Exchange, Bounds...>::emit() {
                 const int s = source_species_[src];
                 const double base = source_weight_[src];
                 const Species& sp = mixture_[static_cast<std::size_t>(s)];
+                if constexpr (requires { b.number_rate(); }) {
+                  // At most rate dt / (F_N w_min) this step: a source's zones take the grid's
+                  // weights (or weight 1 at emit_weight_), never below the smallest cell weight
+                  // w_min. Refused before the source creates any.
+                  const double step_molecules =
+                      std::ceil(b.number_rate() * settings_.time_step / (settings_.weight * emit_weight_));
+                  require_store_fits("a source's emission this step (number rate x dt / (F_N x weight))",
+                                     static_cast<double>(store_.size()) + step_molecules, "molecules",
+                                     store_.bytes_per_molecule(), static_cast<double>(max_store_molecules),
+                                     "its cell offsets are 32-bit");
+                }
                 Rng rng(settings_.seed, (std::uint64_t{1} << 60) + static_cast<std::uint64_t>(step_), k);
                 b.emit(settings_.time_step, settings_.weight * base, rng, [&](const Emitted& e) {
                   Molecule m;

@@ -65,8 +65,13 @@ struct LaneContact {
 };
 
 /// Stability limit of velocity Verlet for a damped oscillator of stiffness k, mass m and
-/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (docs/physics-notes.md E).
-[[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) noexcept {
+/// damping ratio zeta: dt < (2/omega0)(sqrt(1 + zeta^2) - zeta) (docs/physics-notes.md E). Needs
+/// k > 0 and m > 0 (omega0 finite and non-zero) and zeta >= 0: a negative ratio is a dashpot
+/// that feeds the oscillation, unstable at any step, and the formula would give a longer one.
+[[nodiscard]] inline double verlet_stability_limit(double stiffness, double mass, double zeta) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("mass [kg]", mass);
+  require_non_negative("damping ratio zeta", zeta);
   const double omega0 = std::sqrt(stiffness / mass);
   return 2.0 / omega0 * (std::sqrt(1.0 + zeta * zeta) - zeta);
 }
@@ -76,7 +81,8 @@ struct LaneContact {
 /// 1 + (omega0 dt)^2/4 on the rebound energy, equals the dashpot's loss 1/e^2; 0.75 keeps a
 /// margin below the worst rebound measured over entry phases (docs/grain.md, "The critical
 /// time step"); 0.14 floors it for e -> 1, where no step is free of the onset gain.
-[[nodiscard]] inline double verlet_impact_step_factor(double restitution) noexcept {
+[[nodiscard]] inline double verlet_impact_step_factor(double restitution) {
+  require_probability("restitution", restitution);
   constexpr double safety = 0.75, floor = 0.14;
   const double e = std::clamp(restitution, 1e-12, 1.0);
   return std::max(floor, safety * std::min(1.0, 2.0 * std::sqrt(1.0 - e * e) / e));
@@ -85,7 +91,9 @@ struct LaneContact {
 /// Largest velocity-Verlet step at which a normal impact on a spring of stiffness k and
 /// mass m with restitution e does not rebound faster than it came in: dt = C(e) / omega0
 /// (above), at most the stability limit of the damped oscillator.
-[[nodiscard]] inline double verlet_impact_limit(double stiffness, double mass, double restitution) noexcept {
+[[nodiscard]] inline double verlet_impact_limit(double stiffness, double mass, double restitution) {
+  require_positive("stiffness [N/m]", stiffness);
+  require_positive("mass [kg]", mass);
   return verlet_impact_step_factor(restitution) / std::sqrt(stiffness / mass);
 }
 
@@ -222,7 +230,11 @@ struct LinearSpringDashpot {
   using History = Vec3;
   static constexpr bool enabled = true;
 
+  /// Throws invalid_argument for a negative or non-finite gamma_t (a dashpot that pushes a
+  /// sliding contact along) and a non-finite gamma_n (< 0 selects the restitution's damping).
   [[nodiscard]] Params params(const PairProperties& pp) const {
+    require_finite("LinearSpringDashpot::gamma_n [1/s]", gamma_n);
+    require_non_negative("LinearSpringDashpot::gamma_t [1/s]", gamma_t);
     const double zeta = damping_ratio_from_restitution(pp.restitution);
     const double inv_kt = pp.tangential_stiffness > 0.0 ? 1.0 / pp.tangential_stiffness : 0.0;
     if (gamma_n >= 0.0)
@@ -268,7 +280,7 @@ struct LinearSpringDashpot {
   /// in a normal impact: verlet_impact_limit) and the tangential stability limit. With rotation the tangential
   /// spring acts on the reduced mass (2/7) m* for any two solid spheres, so k_t = (2/7) k_n
   /// gives the normal frequency and Table II's k_t = k_n a sqrt(7/2) higher one.
-  [[nodiscard]] double critical_step(const Params& p, double m_eff, double /*r_eff*/) const noexcept {
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double /*r_eff*/) const {
     const double zeta = p.zeta >= 0.0 ? p.zeta : 0.5 * p.damp_mass * m_eff / std::sqrt(p.kn * m_eff);
     double dt = std::min(verlet_stability_limit(p.kn, m_eff, zeta),
                          verlet_impact_limit(p.kn, m_eff, detail::restitution_of_damping_ratio(zeta)));
@@ -286,9 +298,10 @@ struct LinearSpringDashpot {
 /// F_n = (4/3) E* sqrt(R*) delta^{3/2} + 2 sqrt(5/6) beta sqrt(S_n m*) delta_dot,
 /// F_t = -S_t xi - 2 sqrt(5/6) beta sqrt(S_t m*) v_t, beta = -ln e / sqrt(pi^2 + ln^2 e).
 /// The stiffness grows with overlap, so the stability limit needs an impact speed:
-/// max_impact_speed sets the overlap (Hertz delta_max) at which the tangent stiffness is taken.
+/// max_impact_speed sets the overlap (Hertz delta_max) at which the tangent stiffness is taken;
+/// it must be finite and > 0: omega0 grows as v^{1/5}, so v = 0 would bound no step at all.
 struct HertzMindlin {
-  double max_impact_speed = 1.0;  ///< m/s, for critical_step only
+  double max_impact_speed = 1.0;  ///< m/s, for critical_step only (> 0, finite)
 
   struct Params {
     double e_star, g_star, mu, beta;
@@ -296,7 +309,9 @@ struct HertzMindlin {
   using History = Vec3;
   static constexpr bool enabled = true;
 
+  /// Throws invalid_argument unless max_impact_speed is finite and > 0.
   [[nodiscard]] Params params(const PairProperties& pp) const {
+    require_positive("HertzMindlin::max_impact_speed [m/s]", max_impact_speed);
     return {pp.effective_youngs, pp.effective_shear, pp.friction, damping_ratio_from_restitution(pp.restitution)};
   }
 
@@ -334,8 +349,10 @@ struct HertzMindlin {
   /// stability limits and the no-energy-gain limit of a normal impact (verlet_impact_limit)
   /// with omega0^2 = S_n(delta_max) / m*. Impacts slower than max_impact_speed see a softer
   /// contact and are safe at this step; faster ones are not covered.
-  [[nodiscard]] double critical_step(const Params& p, double m_eff, double r_eff) const noexcept {
-    const double v = max_impact_speed;
+  [[nodiscard]] double critical_step(const Params& p, double m_eff, double r_eff) const {
+    const double v = require_positive("HertzMindlin::max_impact_speed [m/s]", max_impact_speed);
+    require_positive("effective mass [kg]", m_eff);
+    require_positive("effective radius [m]", r_eff);
     const double delta = std::pow(15.0 * m_eff * v * v / (16.0 * p.e_star * std::sqrt(r_eff)), 0.4);
     const double root = std::sqrt(r_eff * delta);
     const double sn = 2.0 * p.e_star * root, st = 8.0 * p.g_star * root;
