@@ -103,6 +103,13 @@ if(REGOLITH_BUILD_TESTS)
   regolith_cli_test(ejecta_environment_not_a_number ejecta_environment 2
                     "regolith: invalid primaries = '2e5x' \\(valid range: an integer >= 1\\)" 2e5x)
   regolith_cli_test(accuracy_cost_help accuracy_cost 0 "--only grain\\|gas\\|coupling\\|all" --help)
+  regolith_cli_test(plume_surface_help plume_surface 0
+                    "--diameter NUM +grain diameter \\[m\\] \\(default 0.001; range \\[1e-4, 0.005\\]\\)" --help)
+  regolith_cli_test(plume_surface_not_a_number plume_surface 2
+                    "regolith: invalid --diameter \\[m\\] = 'abc' \\(valid range: a number in \\[1e-4, 0.005\\]\\)"
+                    --diameter abc)
+  regolith_cli_test(plume_surface_graded_effects plume_surface 2 "--grid graded runs with --contacts on" --grid graded
+                    --heat off)
   regolith_cli_test(accuracy_cost_choice accuracy_cost 2 "regolith: invalid --dial = 'cell' \\(valid values: cells, "
                     --dial cell)
 endif()
