@@ -22,7 +22,8 @@ using namespace regolith;
 namespace {
 
 struct Options {
-  double diameter = 1e-3, restitution = 0.8, scale = 1.0, weight = 0.0, gas_budget = 1.0, grain_budget = 1.0;
+  double diameter = 1e-3, restitution = 0.8, density = 2700.0, scale = 1.0, weight = 0.0, gas_budget = 1.0,
+         grain_budget = 1.0;
   bool carrier = false, two_way = true, contacts = true, heat = true, rotation = true, quick = false, graded = false;
   std::uint64_t seed = 2026;
   std::string out = "plume_surface", save_plume, resume_plume;
@@ -39,10 +40,12 @@ Options parse(int argc, char** argv) {
   cli.on_off("--heat", o.heat, "gas-grain heat exchange");
   cli.on_off("--rotation", o.rotation, "grains rotate (off: the reference's assumption 4)");
   cli.option("--restitution", o.restitution, "coefficient of restitution").left_open(0.0, 1.0);
+  cli.option("--grain-density", o.density, "grain material density", "kg/m^3").range(500.0, 8000.0);
   cli.option("--scale", o.scale, "refinement: cells / s, molecules x s^2, W / s^3").range(0.25, 8.0);
   cli.option("--weight", o.weight, "parcel weight W, real grains per simulated grain").default_text("from d");
   cli.option("--seed", o.seed, "random seed");
   cli.option("--hover", o.plume.hover, "nozzle exit height above the ground", "m").range(0.5, 20.0);
+  cli.option("--species", o.plume.exit.species, "exit gas (a name of the species table: H2O, N2, ...)");
   cli.option("--exit-radius", o.plume.exit.radius, "nozzle exit radius", "m").range(0.05, 3.0);
   cli.option("--exit-density", o.plume.exit.density, "exit gas density", "kg/m^3").positive();
   cli.option("--exit-temperature", o.plume.exit.temperature, "exit gas temperature", "K").positive();
@@ -77,6 +80,7 @@ int run(const Options& o) {
   const scene::PlumeCase& pc = o.plume;
   grain::Material mat = grain::Material::lunar_regolith();
   mat.restitution = o.restitution;
+  mat.density = o.density;
   using Law = std::conditional_t<Contacts, grain::LinearSpringDashpot, grain::NoContact>;
   using HeatT = std::conditional_t<Heat, coupling::WithHeat, coupling::NoHeat>;
   using Scheme = std::conditional_t<TwoWay, coupling::TwoWay<HeatT>, coupling::OneWay<HeatT>>;
