@@ -139,6 +139,31 @@ TEST_CASE("The steady-state detector passes a stationary noisy series at once an
   CHECK_THROWS_AS(stationary.add(std::vector<double>{1.0}), invalid_argument);
 }
 
+TEST_CASE("relative_drift: a drift far above the noise but below the stated fraction of the mean is steady") {
+  // A level of 1e5, step noise sd 10, rising by 4e-2 per step; one window of 20 batches of 20
+  // steps. Batch means have sd 10 / sqrt(20) = 2.24; the slope's standard error is
+  // 2.24 / sqrt(20 (20^2 - 1) / 12) = 0.087 per batch against a slope of 0.8 per batch: 9.2
+  // sigma, so the noise test alone fails it by 6 sigma. The line's change across the window is
+  // 0.8 x 19 = 15.2 (1.5e-4 of the mean), with a standard error of 0.087 x 19 = 1.65; allowing
+  // 1.5x or 0.5x of it puts each verdict 7.6 = 4.6 sigma from the threshold.
+  const double level = 1e5, rate = 4e-2, change = rate * 20 * 19;
+  auto run = [&](double relative_drift) {
+    Rng rng(11, 0);
+    SteadyStateDetector d(1,
+                          {.batch_steps = 20, .window_batches = 10, .k_sigma = 3.0, .relative_drift = relative_drift});
+    for (int s = 0; s < 400; ++s) d.add(std::vector<double>{level + rate * s + 10.0 * rng.normal()});
+    return d;
+  };
+  const auto strict = run(0.0);
+  CHECK_FALSE(strict.steady());
+  CHECK(std::abs(strict.slope(0) - rate) < 4 * strict.slope_error(0));
+  // Allowed 1.5x the change: steady; allowed 0.5x: not.
+  CHECK(run(1.5 * change / level).steady());
+  CHECK_FALSE(run(0.5 * change / level).steady());
+  CHECK_THROWS_AS(SteadyStateDetector(1, {.relative_drift = -0.1}), invalid_argument);
+  CHECK_THROWS_AS(SteadyStateDetector(1, {.relative_drift = 2.0}), invalid_argument);
+}
+
 TEST_CASE("run_to_steady_state starts sampling once steady and reports clearly when max_steps runs out") {
   const Mixture mix{{species("Ar"), 1.0}};
   const double m = mix[0].mass, n0 = 1e18, t0 = 300.0;

@@ -12,7 +12,10 @@
 // series passes it with probability 1 - P(|t| > k) per quantity (0.997 at k = 3 for
 // Gaussian means). Batches must be longer than the correlation time of the quantity
 // (batch means nearly independent), or the scatter underestimates the noise and the test
-// is too strict - it then declares steady late, never early.
+// is too strict - it then declares steady late, never early. With relative_drift > 0 a
+// quantity also passes when the line's change across the window is at most that fraction of
+// its mean: steady to a stated accuracy, for samples so large that their noise resolves drifts
+// far below it.
 #pragma once
 
 #include <algorithm>
@@ -33,6 +36,11 @@ struct SteadyStateSettings {
   int batch_steps = 20;     ///< steps averaged into one batch mean
   int window_batches = 10;  ///< W: the test fits the last 2 W batch means
   double k_sigma = 3.0;     ///< slope allowed, in standard errors
+  /// A quantity whose fitted line changes by at most this fraction of its mean across the
+  /// window is steady even when the change stands out of its noise (0: only the noise test).
+  /// Large samples resolve drifts far below what their time averages are used for (a ground
+  /// layer filling by 0.1 % per window with 4e5 molecules); this states the accuracy asked for.
+  double relative_drift = 0.0;
 };
 
 class SteadyStateDetector {
@@ -43,6 +51,7 @@ class SteadyStateDetector {
     require_in_range("batch_steps", settings.batch_steps, 1, 1e9);
     require_in_range("window_batches", settings.window_batches, 2, 1e6);
     require_positive("k_sigma", settings.k_sigma);
+    require_in_range("relative_drift", settings.relative_drift, 0.0, 1.0);
   }
 
   /// Feeds one step's values (one per quantity); returns steady().
@@ -97,7 +106,9 @@ class SteadyStateDetector {
       const double se = std::sqrt(rss / (nd - 2.0) / sxx);
       slope_[q] = slope / settings_.batch_steps;
       slope_error_[q] = se / settings_.batch_steps;
-      if (!std::isfinite(slope) || std::abs(slope) > settings_.k_sigma * se) all = false;
+      const bool within_noise = std::abs(slope) <= settings_.k_sigma * se;
+      const bool within_drift = std::abs(slope) * (nd - 1.0) <= settings_.relative_drift * std::abs(ybar);
+      if (!std::isfinite(slope) || !(within_noise || within_drift)) all = false;
     }
     if (all) {
       steady_ = true;

@@ -87,15 +87,21 @@ struct Stages {
     require_count("Stages::plume_surface steps_per_2e5", steps_per_2e5, 1, 1 << 20);
     const long long k = steps_per_2e5;
     const int detector_batch = static_cast<int>(20 * k);
+    // The near field is steady when its molecules and ground populations change by at most
+    // 0.5 % across the detector's 8 ms window, or by no more than their noise: the loads are
+    // then sampled with a drift bias below their ~1-2 % statistical errors.
+    const double drift = 0.005;
     Stages st;
-    st.plume = {.max_steps = static_cast<long long>(1500 * scale) * k,
-                .sample_steps = 300 * k,
-                .batch_steps = 50,
-                .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0}};
-    st.two_way = {.max_steps = 400 * k,
-                  .sample_steps = 300 * k,
-                  .batch_steps = 50,
-                  .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0}};
+    st.plume = {
+        .max_steps = static_cast<long long>(1500 * scale) * k,
+        .sample_steps = 300 * k,
+        .batch_steps = 50,
+        .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0, .relative_drift = drift}};
+    st.two_way = {
+        .max_steps = 800 * k,
+        .sample_steps = 300 * k,
+        .batch_steps = 50,
+        .steady = {.batch_steps = detector_batch, .window_batches = 10, .k_sigma = 3.0, .relative_drift = drift}};
     st.grains = {.max_time = 5.0, .sample_time = 0.2, .min_time = 2.0, .sample_every = 25};
     st.grains_again = {.max_time = 1.0, .sample_time = 0.2, .min_time = 0.0, .sample_every = 25};
     if (k > 1) st.grains.interval = st.grains_again.interval = 2e-5;  // the frozen stages keep the uniform interval
