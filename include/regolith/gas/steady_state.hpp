@@ -26,6 +26,7 @@
 
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
+#include "regolith/core/stage.hpp"
 
 namespace regolith::gas {
 
@@ -185,26 +186,41 @@ template <class Sim>
 /// (SteadyStateDetector), at most max_steps steps; then, if steady, starts cell sampling
 /// with sample_batch_steps (and surface sampling too when surface_sampling is set). Check
 /// the returned flag: when max_steps ran out the flow was not steady and nothing is sampled.
+/// The steps are driven by run_stage (core/stage.hpp) as a stage without sampling units.
 template <class Sim>
 [[nodiscard]] SteadyStateRun run_to_steady_state(Sim& sim, long long max_steps, SteadyStateSettings settings = {},
                                                  const std::vector<std::uint32_t>& probe_cells = {},
                                                  int sample_batch_steps = 50, bool surface_sampling = false) {
   require_in_range("max_steps", static_cast<double>(max_steps), 1, 1e15);
   SteadyStateDetector detector(2 + probe_cells.size(), settings);
+  // A stage of run_stage with no sampling units: the transient is its whole run, and sampling
+  // starts (for the caller's steps that follow) only when the detector passed.
+  struct Transient {
+    Sim& sim;
+    SteadyStateDetector& detector;
+    const std::vector<std::uint32_t>& probe_cells;
+    long long max_steps;
+    int sample_batch_steps;
+    bool surface_sampling;
+    long long max_transient_units() const { return max_steps; }
+    long long sample_units() const { return 0; }
+    void advance() { sim.step(); }
+    void watch(long long) { detector.add(steady_state_probes(sim, probe_cells)); }
+    bool steady() const { return detector.steady(); }
+    void start_sampling() {
+      if (!detector.steady()) return;
+      sim.start_sampling(sample_batch_steps);
+      if (surface_sampling) sim.start_surface_sampling(sample_batch_steps);
+    }
+    void sample(long long, long long) {}
+  } stage{sim, detector, probe_cells, max_steps, sample_batch_steps, surface_sampling};
+  const StageRun run = run_stage(stage);
   SteadyStateRun r;
-  while (r.steps < max_steps && !detector.steady()) {
-    sim.step();
-    ++r.steps;
-    detector.add(steady_state_probes(sim, probe_cells));
-  }
-  r.steady = detector.steady();
+  r.steady = run.steady;
+  r.steps = run.transient_units;
   for (std::size_t q = 0; q < 2 + probe_cells.size(); ++q) {
     r.final_slopes.push_back(detector.slope(q));
     r.final_slope_errors.push_back(detector.slope_error(q));
-  }
-  if (r.steady) {
-    sim.start_sampling(sample_batch_steps);
-    if (surface_sampling) sim.start_surface_sampling(sample_batch_steps);
   }
   return r;
 }
