@@ -575,9 +575,10 @@ std::string g_str(double v) {
 // (Rayleigh's formula, gamma = 4/3 for H2O with three rotational degrees of freedom): an
 // upper bound of the surface pressure, the expansion only lowers it (7.5 kPa).
 double exit_pitot_pressure() {
-  const double gamma = 4.0 / 3.0, m = regolith::gas::species("H2O").mass, kb = constants::boltzmann;
-  const double n = plume_case::exit_density / m, t = plume_case::exit_temperature;
-  const double mach2 = plume_case::exit_speed * plume_case::exit_speed / (gamma * kb * t / m);
+  const scene::NozzleExit& nozzle = plume_case::reference_case.exit;
+  const double gamma = 4.0 / 3.0, m = regolith::gas::species(nozzle.species).mass, kb = constants::boltzmann;
+  const double n = nozzle.density / m, t = nozzle.temperature;
+  const double mach2 = nozzle.speed * nozzle.speed / (gamma * kb * t / m);
   const double p1 = n * kb * t;
   return p1 * std::pow((gamma + 1) * (gamma + 1) * mach2 / (4 * gamma * mach2 - 2 * (gamma - 1)), gamma / (gamma - 1)) *
          (1 - gamma + 2 * gamma * mach2) / (gamma + 1);

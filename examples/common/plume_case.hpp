@@ -3,11 +3,13 @@
 // (Bajpai et al. 2024, section III A: 1.03e-3 kg/m^3, 553 K, 2779 m/s axial, exit
 // radius 0.81 m) 4 m above a flat diffuse ground at 200 K, axisymmetric DSMC (Bird 1994,
 // sections 12.2-12.3) with Larsen-Borgnakke internal energy, vacuum at the top and the outer
-// cylinder. The set-up (F_N from the emission per step, the time step from two flights of the
-// smallest cell, the radial-weight floor, the steady-state watch of r < 10 m and of the
-// surface cells at r = 2, 5 and 10 m) is plume_impingement's; what a Setting turns are the
-// dials: cell size (uniform or graded_grid.hpp), molecules emitted per step (F_N), time step,
-// equilibrium limit, radial weighting, VHS or VSS.
+// cylinder. The set-up (the grid, the nozzle, the ground rings, F_N from the emission per step,
+// the time step from two flights of the smallest cell, the radial-weight floor) is
+// scene::PlumeCase's (include/regolith/scene/plume_case.hpp); the run (the steady-state watch
+// of r < 10 m and of the surface cells at r = 2, 5 and 10 m, then time averaging) is GasStage,
+// driven by regolith::run_stage, which plume_impingement runs too. What a Setting turns are
+// the dials: cell size (uniform or graded_grid.hpp), molecules emitted per step (F_N), time
+// step, equilibrium limit, radial weighting, VHS or VSS.
 //
 // Quantities (PlumeResult): the shock on the axis (the steepest drop of the axial velocity
 // between cell centres, as plume_impingement prints it, and two sub-cell measures: the
@@ -27,11 +29,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <regolith/core/stage.hpp>
 #include <regolith/gas.hpp>
+#include <regolith/scene/plume_case.hpp>
 #include <span>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -39,10 +43,6 @@ namespace plume_case {
 
 using regolith::Index;
 using regolith::Vec3;
-
-inline constexpr double exit_radius = 0.81, exit_height = 4.0;  // reference III A [m]
-inline constexpr double exit_density = 1.03e-3, exit_temperature = 553.0, exit_speed = 2779.0;
-inline constexpr double surface_temperature = 200.0;
 
 /// One run of the plume. Defaults: plume_impingement's case on a domain of radius 12 m (the
 /// erosion zone r <= 10 m and a margin; the wall jet leaves it supersonically).
@@ -88,79 +88,144 @@ struct PlumeResult {
   long long equilibrium_cells = 0;  ///< in the last step
 };
 
-/// plume_impingement's automatic time step for a smallest cell [m]: two flights of a molecule
-/// at the exit speed plus three most probable thermal speeds, at most 2e-5 s.
+/// The nozzle exit, the ground and the rules of scene::PlumeCase (the reference's).
+inline const regolith::scene::PlumeCase reference_case{};
+
+/// The automatic time step for a smallest cell [m] (scene::PlumeCase::gas_time_step): two
+/// flights of a molecule at the exit speed plus three most probable thermal speeds, at most 2e-5 s.
 inline double automatic_time_step(double smallest_cell) {
-  const double m = regolith::gas::species("H2O").mass, kb = regolith::constants::boltzmann;
-  return std::min(2e-5, 2.0 * smallest_cell / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m)));
+  return regolith::scene::PlumeCase{.uniform = {.size = smallest_cell}}.gas_time_step();
 }
+
+/// The case a setting declares: the reference's nozzle and ground, the setting's domain,
+/// cells, emission, step, equilibrium limit, weighting and refinement; ground rings one
+/// smallest cell wide.
+inline regolith::scene::PlumeCase case_of(const Setting& s) {
+  return {.domain = {.height = s.top, .radius = s.radius},
+          .uniform = {.size = s.cell},
+          .graded = {.fine = s.fine,
+                     .axial = s.cell,
+                     .radial = s.coarse,
+                     .growth = s.growth,
+                     .refine_ground = s.refine_ground,
+                     .refine_jet = s.refine_jet},
+          .ring_width = s.graded ? s.fine : s.cell,
+          .radial_weighting = s.radial_weighting,
+          .molecules_per_step = s.emitted,
+          .time_step = s.time_step,
+          .equilibrium_limit = s.limit,
+          .seed = s.seed};
+}
+
+/// Steps per batch of the detector and of the sampler at a time step dt [s]: 20 and 50 steps
+/// of 2e-5 s (0.4 ms and 1 ms of flow at any dt; shorter batches at a smaller dt would let the
+/// detector pass on a 2 ms window).
+struct Batches {
+  int detector = 20, sampler = 50;
+};
+inline Batches batches_at(double dt) {
+  const double per_2e5 = 2e-5 / dt;
+  return {std::max(1, static_cast<int>(std::lround(20 * per_2e5))),
+          std::max(1, static_cast<int>(std::lround(50 * per_2e5)))};
+}
+
+/// The ground cells the detector watches: those at r = 2, 5 and 10 m inside the domain.
+template <class Grid>
+std::vector<std::uint32_t> ground_probes(const Grid& grid, double radius) {
+  std::vector<std::uint32_t> probes;
+  for (double r : {2.0, 5.0, 10.0})
+    if (r < radius) probes.push_back(grid.cell_of(1e-6, r, 0.0));
+  return probes;
+}
+
+/// The plume's gas run as a regolith::Stage (core/stage.hpp): a unit is one DSMC step; the
+/// transient lasts until the SteadyStateDetector passes on the molecules within r < 10 m (the
+/// erosion zone, Table II) and the populations of the probe cells, or max_steps; then the
+/// cells and the ground rings are sampled for sample_steps steps. The far field keeps filling
+/// for ~100 ms with slow molecules re-emitted by the 200 K ground, long after the loads inside
+/// 10 m have settled, so the near field is what is watched. after_step(s), if given, follows
+/// step s (0-based over the whole run).
+template <class Sim>
+class GasStage {
+ public:
+  GasStage(Sim& sim, std::vector<std::uint32_t> probes, long long max_steps, long long sample_steps,
+           std::function<void(long long)> after_step = {})
+      : sim_(sim),
+        probes_(std::move(probes)),
+        watched_(1 + probes_.size()),
+        batches_(batches_at(sim.settings().time_step)),
+        detector_(1 + probes_.size(),
+                  regolith::gas::SteadyStateSettings{.batch_steps = batches_.detector, .window_batches = 10}),
+        max_steps_(max_steps),
+        sample_steps_(sample_steps),
+        after_step_(std::move(after_step)) {}
+
+  [[nodiscard]] long long max_transient_units() const { return max_steps_; }
+  [[nodiscard]] long long sample_units() const { return sample_steps_; }
+  void advance() {
+    particle_steps_ += static_cast<double>(sim_.store().size());
+    sim_.step();
+  }
+  void watch(long long k) {
+    detector_.add(near_field());
+    if (after_step_) after_step_(k);
+  }
+  [[nodiscard]] bool steady() const { return detector_.steady(); }
+  void start_sampling() {
+    sim_.start_sampling(batches_.sampler);
+    sim_.start_surface_sampling(batches_.sampler);
+  }
+  void sample(long long k, long long j) {
+    if (after_step_) after_step_(k + j);
+  }
+
+  /// The watched quantities now (gas/steady_state.hpp's near_field_quantities).
+  std::span<const double> near_field() {
+    regolith::gas::near_field_quantities(sim_, 10.0, probes_, watched_);
+    return watched_;
+  }
+  [[nodiscard]] const regolith::gas::SteadyStateDetector& detector() const noexcept { return detector_; }
+  [[nodiscard]] std::size_t watched_count() const noexcept { return watched_.size(); }
+  /// Sum over the steps run of the molecules stepped.
+  [[nodiscard]] double particle_steps() const noexcept { return particle_steps_; }
+
+ private:
+  Sim& sim_;
+  std::vector<std::uint32_t> probes_;
+  std::vector<double> watched_;
+  Batches batches_;
+  regolith::gas::SteadyStateDetector detector_;
+  long long max_steps_, sample_steps_;
+  std::function<void(long long)> after_step_;
+  double particle_steps_ = 0;
+};
 
 namespace detail {
 
 template <class Grid, class Collisions>
-PlumeResult run(const Setting& s, const Grid& grid) {
+PlumeResult run(const Setting& s) {
   using namespace regolith;
   using namespace regolith::gas;
-  constexpr bool graded = std::is_same_v<Grid, GradedAxisymmetricGrid>;
-  const Mixture gas(species("H2O"));
-  const double m = gas[0].mass;
-  const double n_exit = exit_density / m;
+  const scene::PlumeCase plume = case_of(s);
+  auto sim = plume.gas<Grid, Collisions>();
+  const Grid& grid = sim.grid();
+  const double dt = sim.settings().time_step, weight = sim.settings().weight;
+  const double exit_height = plume.hover;
   const int nx = grid.cells()[0];
-  const double smallest = s.graded ? s.fine : s.cell;
-  const int rings = static_cast<int>(std::lround(s.radius / smallest));
 
-  const DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
-                          {InflowState{n_exit, exit_temperature, Vec3(-exit_speed, 0, 0)}}, m);
-  const double dt = s.time_step > 0 ? s.time_step : automatic_time_step(smallest);
-  double weight;
-  if constexpr (graded)
-    weight = nozzle.number_rate() * dt * grid.mean_inverse_weight(exit_height - 1e-9, exit_radius) / s.emitted;
-  else if (s.radial_weighting)
-    weight = nozzle.number_rate() * dt /
-             (s.emitted * std::max(2.0 / 3.0 * exit_radius / s.radius, 0.5 * exit_radius / s.radius));
-  else
-    weight = nozzle.number_rate() * dt / s.emitted;
-
-  Dsmc sim(grid, gas, Collisions(gas), LarsenBorgnakke(gas), DsmcSettings{dt, weight, s.seed, s.limit}, nozzle,
-           BoxWalls(grid, Diffuse{})
-               .wall(0, Side::lower, surface_temperature, Vec3::Zero(), rings)
-               .vacuum(0, Side::upper)
-               .vacuum(1, Side::upper));
-  sim.reset_sigma_g_max(exit_temperature);
-
-  // Steps per batch scale with 2e-5 s / dt so that the detector and the sampler average over
-  // the same flow time at every time step (20 and 50 steps at 2e-5 s, as plume_impingement).
-  const double per_2e5 = 2e-5 / dt;
-  const int detector_batch = std::max(1, static_cast<int>(std::lround(20 * per_2e5)));
-  const int sample_batch = std::max(1, static_cast<int>(std::lround(50 * per_2e5)));
+  // The transient and the sampling span flow times (transient_time, sample_time): whole
+  // sampler batches, at least two.
+  const int sample_batch = batches_at(dt).sampler;
   const auto max_transient = static_cast<long long>(std::lround(s.transient_time / dt));
   const auto sample_steps =
       std::max<long long>(2 * sample_batch, sample_batch * std::lround(s.sample_time / dt / sample_batch));
-
-  std::vector<std::uint32_t> probes;
-  for (double r : {2.0, 5.0, 10.0})
-    if (r < s.radius) probes.push_back(grid.cell_of(1e-6, r, 0.0));
-  std::vector<double> watched(1 + probes.size());
-  auto near_field = [&] {
-    near_field_quantities(sim, 10.0, probes, watched);
-    return std::span<const double>(watched);
-  };
-  SteadyStateDetector detector(1 + probes.size(),
-                               SteadyStateSettings{.batch_steps = detector_batch, .window_batches = 10});
+  GasStage stage(sim, ground_probes(grid, s.radius), max_transient, sample_steps);
   PlumeResult out;
   const auto t0 = std::chrono::steady_clock::now();
-  long long sampling_from = -1;
-  for (long long k = 0; sampling_from < 0 || k < sampling_from + sample_steps; ++k) {
-    if (sampling_from < 0 && (detector.steady() || k == max_transient)) {
-      sampling_from = k;
-      sim.start_sampling(sample_batch);
-      sim.start_surface_sampling(sample_batch);
-    }
-    out.particle_steps += static_cast<double>(sim.store().size());
-    sim.step();
-    if (sampling_from < 0) detector.add(near_field());
-  }
+  run_stage(stage);
   out.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.particle_steps = stage.particle_steps();
+  const SteadyStateDetector& detector = stage.detector();
   out.steady = detector.steady();
   out.steady_step = detector.steady() ? detector.steady_at_step() : -1;
   out.steps = sim.step_count();
@@ -233,29 +298,12 @@ PlumeResult run(const Setting& s, const Grid& grid) {
 }  // namespace detail
 
 /// Runs one setting on the grid it names (uniform AxisymmetricGrid with or without radial
-/// weighting, or a GradedAxisymmetricGrid with volume weighting).
+/// weighting, or a GradedAxisymmetricGrid with or without volume weighting), VHS or VSS.
 inline PlumeResult run(const Setting& s) {
-  using namespace regolith;
   using namespace regolith::gas;
-  regolith::require(exit_height < s.top, "plume_case: the top must be above the 4 m exit plane");
-  auto with = [&](const auto& grid) {
-    return s.vss ? detail::run<std::decay_t<decltype(grid)>, Vss>(s, grid)
-                 : detail::run<std::decay_t<decltype(grid)>, Vhs>(s, grid);
-  };
-  if (!s.graded) {
-    const int nx = static_cast<int>(std::lround(s.top / s.cell)), nr = static_cast<int>(std::lround(s.radius / s.cell));
-    return with(AxisymmetricGrid(0.0, s.top, s.radius, {nx, nr}, s.radial_weighting, 0.5 * exit_radius / s.radius));
-  }
-  std::vector<double> axial_at, radial_at;
-  if (s.refine_ground) axial_at.push_back(0.0);
-  if (s.refine_jet) axial_at.push_back(exit_height), radial_at = {0.0, exit_radius};
-  auto axial =
-      graded_edges(0.0, s.top, {.fine_size = s.fine, .coarse_size = s.cell, .refine_at = axial_at, .growth = s.growth});
-  auto radial = graded_edges(
-      0.0, s.radius, {.fine_size = s.fine, .coarse_size = s.coarse, .refine_at = radial_at, .growth = s.growth});
-  return with(GradedAxisymmetricGrid(
-      std::move(axial), std::move(radial),
-      s.radial_weighting ? GradedAxisymmetricGrid::Weighting::volume : GradedAxisymmetricGrid::Weighting::none));
+  if (s.graded)
+    return s.vss ? detail::run<GradedAxisymmetricGrid, Vss>(s) : detail::run<GradedAxisymmetricGrid, Vhs>(s);
+  return s.vss ? detail::run<AxisymmetricGrid, Vss>(s) : detail::run<AxisymmetricGrid, Vhs>(s);
 }
 
 }  // namespace plume_case

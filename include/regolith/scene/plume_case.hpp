@@ -15,7 +15,7 @@
 //   dt   = min(2e-5 s, 2 h_min / (U + 3 c_mp)): two flights of the smallest cell at the exit
 //          speed plus three most probable thermal speeds;
 //   F_N  = N_dot dt / (N_step <w>_exit): ~N_step simulated molecules emitted per step, with
-//          <w>_exit the mean relative weight over the exit disk (radial weighting);
+//          <w>_exit the mean relative weight over the exit disk (radial weighting; 1 without);
 //   w_min = R_e / (2 R): the radial-weight floor of the uniform grid (the nozzle's inner
 //          rings are not cloned into thousands of copies);
 //   the DEM step: Table III's rule for the smallest grain, bounded by 0.95 of the contact
@@ -102,11 +102,14 @@ struct UniformCells {
 
 /// Graded cells (gas/graded_grid.hpp, volume weighting): `fine` at the ground, the exit
 /// plane, the axis and the nozzle lip, growing by `growth` per cell to `axial` and `radial`.
+/// Each region's refinement can be switched off (its cells then grow to the coarse size).
 struct GradedCells {
-  double fine = 0.0125;  ///< [m]
-  double axial = 0.1;    ///< the largest axial cell [m]
-  double radial = 0.1;   ///< the largest radial cell [m]
-  double growth = 1.1;   ///< size ratio of neighbouring cells
+  double fine = 0.0125;       ///< [m]
+  double axial = 0.1;         ///< the largest axial cell [m]
+  double radial = 0.1;        ///< the largest radial cell [m]
+  double growth = 1.1;        ///< size ratio of neighbouring cells
+  bool refine_ground = true;  ///< fine cells at the ground (x = 0)
+  bool refine_jet = true;     ///< fine cells at the exit plane, the axis and the lip radius
 };
 
 /// How the grains' Dem runs in the case's domain.
@@ -144,6 +147,10 @@ struct PlumeCase {
   /// Ground rings (surface loads, erosion, the hand-off) of this width [m]; 0: the uniform
   /// cell (graded: its largest axial cell).
   double ring_width = 0.0;
+  /// Molecule weights that follow the cell volumes: the uniform grid's w = max(r / R, w_min),
+  /// the graded grid's volume weighting. Off: every cell weighs 1 (an axisymmetric gas then
+  /// holds few molecules near the axis).
+  bool radial_weighting = true;
   double molecules_per_step = 2500;  ///< simulated molecules emitted per step (sets F_N)
   double time_step = 0.0;            ///< [s]; 0: the automatic rule (header comment)
   double equilibrium_limit = 10.0;   ///< candidate pairs per molecule above which a cell is set to equilibrium
@@ -174,21 +181,27 @@ struct PlumeCase {
   [[nodiscard]] Grid grid() const {
     validate();
     if constexpr (detail::is_graded<Grid>) {
-      auto axial = gas::graded_edges(
-          0.0, domain.height,
-          {.fine_size = graded.fine, .coarse_size = graded.axial, .refine_at = {0.0, hover}, .growth = graded.growth});
+      std::vector<double> axial_at, radial_at;
+      if (graded.refine_ground) axial_at.push_back(0.0);
+      if (graded.refine_jet) axial_at.push_back(hover), radial_at = {0.0, exit.radius};
+      auto axial = gas::graded_edges(0.0, domain.height,
+                                     {.fine_size = graded.fine,
+                                      .coarse_size = graded.axial,
+                                      .refine_at = std::move(axial_at),
+                                      .growth = graded.growth});
       auto radial = gas::graded_edges(0.0, domain.radius,
                                       {.fine_size = graded.fine,
                                        .coarse_size = graded.radial,
-                                       .refine_at = {0.0, exit.radius},
+                                       .refine_at = std::move(radial_at),
                                        .growth = graded.growth});
       return gas::GradedAxisymmetricGrid(std::move(axial), std::move(radial),
-                                         gas::GradedAxisymmetricGrid::Weighting::volume);
+                                         radial_weighting ? gas::GradedAxisymmetricGrid::Weighting::volume
+                                                          : gas::GradedAxisymmetricGrid::Weighting::none);
     } else {
       static_assert(std::is_same_v<Grid, gas::AxisymmetricGrid>, "PlumeCase::grid: a uniform or graded grid");
       const int nx = static_cast<int>(std::lround(domain.height / uniform.size));
       const int nr = static_cast<int>(std::lround(domain.radius / uniform.size));
-      return gas::AxisymmetricGrid(0.0, domain.height, domain.radius, {nx, nr}, true,
+      return gas::AxisymmetricGrid(0.0, domain.height, domain.radius, {nx, nr}, radial_weighting,
                                    0.5 * exit.radius / domain.radius);
     }
   }
@@ -223,23 +236,25 @@ struct PlumeCase {
   [[nodiscard]] double real_per_simulated(const Grid& grid, const gas::DiskInflow& inflow, double dt) const {
     if constexpr (detail::is_graded<Grid>) {
       return inflow.number_rate() * dt * grid.mean_inverse_weight(hover - 1e-9, exit.radius) / molecules_per_step;
+    } else if (!radial_weighting) {
+      return inflow.number_rate() * dt / molecules_per_step;
     } else {
       const double w_exit = std::max(2.0 / 3.0 * exit.radius / domain.radius, 0.5 * exit.radius / domain.radius);
       return inflow.number_rate() * dt / (molecules_per_step * w_exit);
     }
   }
 
-  /// The stage-2 gas: VHS collisions, Larsen-Borgnakke internal energy, the diffuse ground
-  /// in rings, vacuum at the top and the side.
-  template <class Grid = gas::AxisymmetricGrid>
+  /// The stage-2 gas: VHS collisions (or Collisions, e.g. gas::Vss, built from the mixture),
+  /// Larsen-Borgnakke internal energy, the diffuse ground in rings, vacuum at the top and the side.
+  template <class Grid = gas::AxisymmetricGrid, class Collisions = gas::Vhs>
   [[nodiscard]] auto gas() const {
     const Grid g = grid<Grid>();
     const gas::Mixture mix = mixture();
     const gas::DiskInflow inflow = nozzle();
     const double dt = gas_time_step<Grid>();
     const double fn = real_per_simulated(g, inflow, dt);
-    gas::Dsmc sim(g, mix, gas::Vhs(mix), gas::LarsenBorgnakke(mix), gas::DsmcSettings{dt, fn, seed, equilibrium_limit},
-                  inflow,
+    gas::Dsmc sim(g, mix, Collisions(mix), gas::LarsenBorgnakke(mix),
+                  gas::DsmcSettings{dt, fn, seed, equilibrium_limit}, inflow,
                   gas::BoxWalls(g, gas::Diffuse{})
                       .wall(0, gas::Side::lower, ground_temperature, Vec3::Zero(), ground_rings<Grid>())
                       .vacuum(0, gas::Side::upper)
