@@ -27,14 +27,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <regolith/core/stage.hpp>
 #include <regolith/gas.hpp>
 #include <regolith/io.hpp>
-#include <span>
+#include <regolith/scene/plume_case.hpp>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "../common/cli.hpp"
+#include "../common/plume_case.hpp"
 
 using namespace regolith;
 using namespace regolith::gas;
@@ -50,9 +52,8 @@ struct Options {
   double fine = 0.0125, coarse = 0.1, growth = 1.1;  // the graded grid's sizes [m] and growth ratio
 };
 
-constexpr double exit_radius = 0.81, exit_height = 4.0;  // reference III A [m]
-
 Options parse(int argc, char** argv) {
+  const double exit_height = scene::PlumeCase{}.hover;  // the reference's exit plane [m]
   Options o;
   example::Cli cli("plume_impingement",
                    "Stage 2 of the plume-surface model: the H2O plume from the reference's nozzle exit state 4 m "
@@ -94,31 +95,31 @@ Options parse(int argc, char** argv) {
 }
 
 template <class Grid>
-int run(const Options& opt, const Grid& grid);
+int run(const Options& opt, const scene::PlumeCase& plume);
 
 }  // namespace
 
 int main(int argc, char** argv) try {
   const Options opt = parse(argc, argv);  // exits 2 on a bad argument
-  if (!opt.graded) {
-    const int nx = static_cast<int>(std::lround(opt.top / opt.cell)),
-              nr = static_cast<int>(std::lround(opt.radius / opt.cell));
-    // Radial weighting w = max(r / R, w_min); the floor at half the nozzle radius keeps the
-    // molecules emitted near the axis from being removed at once on entering outer rings.
-    return run(opt, AxisymmetricGrid(0.0, opt.top, opt.radius, {nx, nr}, true, 0.5 * exit_radius / opt.radius));
-  }
-  // Graded: fine at the ground, the exit plane (the lip), the axis and the lip radius; the
-  // axial cells grow to --cell (the core between exit and ground keeps the uniform run's
-  // axial resolution), the radial ones to --coarse in the rarefied far field. Volume
-  // weighting: a uniform gas would put the same number of molecules in every cell.
-  auto axial = graded_edges(
-      0.0, opt.top,
-      {.fine_size = opt.fine, .coarse_size = opt.cell, .refine_at = {0.0, exit_height}, .growth = opt.growth});
-  auto radial = graded_edges(
-      0.0, opt.radius,
-      {.fine_size = opt.fine, .coarse_size = opt.coarse, .refine_at = {0.0, exit_radius}, .growth = opt.growth});
-  return run(opt,
-             GradedAxisymmetricGrid(std::move(axial), std::move(radial), GradedAxisymmetricGrid::Weighting::volume));
+  // The reference's nozzle exit and 200 K ground, dt and F_N by scene::PlumeCase's rules, on
+  // the options' domain and cells, with ground rings of --cell width on either grid (the
+  // surface loads are compared ring by ring).
+  //  - uniform: radial weighting w = max(r / R, w_min); the floor at half the nozzle radius
+  //    keeps the molecules emitted near the axis from being removed at once on entering outer
+  //    rings.
+  //  - graded: fine at the ground, the exit plane (the lip), the axis and the lip radius; the
+  //    axial cells grow to --cell (the core between exit and ground keeps the uniform run's
+  //    axial resolution), the radial ones to --coarse in the rarefied far field. Volume
+  //    weighting: a uniform gas would put the same number of molecules in every cell.
+  const scene::PlumeCase plume{
+      .domain = {.height = opt.top, .radius = opt.radius},
+      .uniform = {.size = opt.cell},
+      .graded = {.fine = opt.fine, .axial = opt.cell, .radial = opt.coarse, .growth = opt.growth},
+      .ring_width = opt.cell,
+      .molecules_per_step = opt.emitted,
+      .equilibrium_limit = opt.limit,
+      .seed = opt.seed};
+  return opt.graded ? run<GradedAxisymmetricGrid>(opt, plume) : run<AxisymmetricGrid>(opt, plume);
 } catch (const std::exception& e) {
   std::fprintf(stderr, "plume_impingement failed: %s\n", e.what());
   return 3;
@@ -126,38 +127,20 @@ int main(int argc, char** argv) try {
 
 namespace {
 template <class Grid>
-int run(const Options& opt, const Grid& grid) {
+int run(const Options& opt, const scene::PlumeCase& plume) {
   constexpr bool graded = std::is_same_v<Grid, GradedAxisymmetricGrid>;
-  const Mixture gas(species("H2O"));  // derived VHS set (docs/physics-notes.md C)
+  // VHS collisions, Larsen-Borgnakke internal energy, the diffuse ground, vacuum top and side;
+  // dt = min(2e-5 s, two flights of the smallest cell), F_N for --emitted molecules per step
+  // at the nozzle's mean weight (scene/plume_case.hpp).
+  auto sim = plume.gas<Grid>();
+  const Grid& grid = sim.grid();
+  const Mixture& gas = sim.mixture();  // derived VHS set (docs/physics-notes.md C)
   const double m = gas[0].mass, kb = constants::boltzmann;
-  const double exit_density = 1.03e-3, exit_temperature = 553.0, exit_speed = 2779.0;  // reference III A
-  const double surface_temperature = 200.0;
+  const double exit_density = plume.exit.density, exit_temperature = plume.exit.temperature,
+               exit_speed = plume.exit.speed, exit_height = plume.hover;
   const double n_exit = exit_density / m;
+  const double dt = sim.settings().time_step, weight = sim.settings().weight;
   const int nx = grid.cells()[0], nr = grid.cells()[1];
-  // Ground rings of --cell width on either grid (the surface loads are compared ring by ring).
-  const int rings = static_cast<int>(std::lround(opt.radius / opt.cell));
-
-  const DiskInflow nozzle(Vec3(exit_height, 0, 0), -Vec3::UnitX(), exit_radius,
-                          {InflowState{n_exit, exit_temperature, Vec3(-exit_speed, 0, 0)}}, m);
-  const double smallest = graded ? opt.fine : opt.cell;
-  const double flights = 2.0 * smallest / (exit_speed + 3 * std::sqrt(2 * kb * exit_temperature / m));
-  const double dt = std::min(2e-5, flights);
-  double weight;
-  if constexpr (graded) {
-    // F_N for --emitted molecules per step at the weights of the layer below the exit.
-    weight = nozzle.number_rate() * dt * grid.mean_inverse_weight(exit_height - 1e-9, exit_radius) / opt.emitted;
-  } else {
-    // F_N from the emission per step at the nozzle's mean radial weight (2/3 of its edge).
-    const double w_nozzle = std::max(2.0 / 3.0 * exit_radius / opt.radius, 0.5 * exit_radius / opt.radius);
-    weight = nozzle.number_rate() * dt / (opt.emitted * w_nozzle);
-  }
-
-  Dsmc sim(grid, gas, Vhs(gas), LarsenBorgnakke(gas), DsmcSettings{dt, weight, opt.seed, opt.limit}, nozzle,
-           BoxWalls(grid, Diffuse{})
-               .wall(0, Side::lower, surface_temperature, Vec3::Zero(), rings)
-               .vacuum(0, Side::upper)
-               .vacuum(1, Side::upper));
-  sim.reset_sigma_g_max(exit_temperature);
 
   std::printf("H2O plume: exit n = %.3e m^-3 (%.2e kg/m^3), %.0f K, %.0f m/s, Mach %.2f; exit mean free path %.2e m\n",
               n_exit, exit_density, exit_temperature, exit_speed,
@@ -173,45 +156,23 @@ int run(const Options& opt, const Grid& grid) {
                 opt.cell, opt.top, opt.radius, dt, weight);
 
   // Transient until the near field is steady, then --sample steps of time averaging
-  // (--steps is the most the transient may take). The detector watches the molecules within
-  // the erosion zone (r < 10 m, Table II) and the populations of the surface cells at r = 2,
-  // 5 and 10 m: the far field keeps filling for ~100 ms with slow molecules re-emitted by the
-  // 200 K ground, long after the loads inside 10 m have settled.
-  std::vector<std::uint32_t> probes;
-  for (double r : {2.0, 5.0, 10.0})
-    if (r < opt.radius) probes.push_back(grid.cell_of(graded ? 1e-6 : 0.5 * opt.cell, r, 0.0));
-  std::vector<double> q(1 + probes.size());
-  auto near_field = [&] {
-    near_field_quantities(sim, 10.0, probes, q);
-    return std::span<const double>(q);
-  };
-  // Batches of 0.4 ms (detector) and 1 ms (sampler) of flow at any dt: 20 and 50 steps of
-  // 2e-5 s. Shorter batches at a smaller dt would let the detector pass on a 2 ms window.
-  const double per_2e5 = 2e-5 / dt;
-  const int detector_batch = std::max(1, static_cast<int>(std::lround(20 * per_2e5)));
-  const int sample_batch = std::max(1, static_cast<int>(std::lround(50 * per_2e5)));
-  SteadyStateDetector detector(1 + probes.size(),
-                               SteadyStateSettings{.batch_steps = detector_batch, .window_batches = 10});
+  // (--steps is the most the transient may take): plume_case::GasStage (the molecules within
+  // the erosion zone r < 10 m and the surface cells at r = 2, 5 and 10 m, batches of 0.4 ms
+  // and 1 ms of flow), driven by run_stage. The history gets a row every 10 steps.
   const auto t0 = std::chrono::steady_clock::now();
-  double particle_steps = 0;
   Progress progress(opt.steps + opt.sample, "plume", "steps");
   io::CsvWriter history(opt.out + "_history.csv", {"time_s", "molecules", "equilibrium_cells", "collisions"});
-  long long sampling_from = -1;
-  for (long long s = 0; sampling_from < 0 || s < sampling_from + opt.sample; ++s) {
-    if (sampling_from < 0 && (detector.steady() || s == opt.steps)) {
-      sampling_from = s;
-      sim.start_sampling(sample_batch);
-      sim.start_surface_sampling(sample_batch);
-    }
-    particle_steps += static_cast<double>(sim.store().size());
-    sim.step();
-    if (sampling_from < 0) detector.add(near_field());
+  plume_case::GasStage stage(sim, plume_case::ground_probes(grid, opt.radius), opt.steps, opt.sample, [&](long long s) {
     if (s % 10 == 0)
       history.row({sim.time(), static_cast<double>(sim.store().size()),
                    static_cast<double>(sim.last_equilibrium_cells()), static_cast<double>(sim.last_collisions())});
     progress.update(std::min<long long>(s + 1, opt.steps + opt.sample));
-  }
+  });
+  const StageRun stage_run = run_stage(stage);
   progress.finish();
+  const SteadyStateDetector& detector = stage.detector();
+  const long long sampling_from = stage_run.transient_units;
+  const double particle_steps = stage.particle_steps();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // ---- cell fields (time averages) ----
@@ -416,10 +377,10 @@ int run(const Options& opt, const Grid& grid) {
       detector.steady() ? "near field (r < 10 m) steady" : "NOT steady (--steps ran out)", sampling_from, opt.sample,
       wall, particle_steps / wall);
   if (!detector.steady()) {
-    for (std::size_t q = 0; q < 1 + probes.size(); ++q) {
+    for (std::size_t q = 0; q < stage.watched_count(); ++q) {
       if (detector.slope_error(q) > 0.0)
         std::printf("  drift of watched quantity %zu over the last window: %.2e per step, %.1f standard errors\n", q,
-                    detector.slope(q) / std::max(1e-300, std::abs(near_field()[q])),
+                    detector.slope(q) / std::max(1e-300, std::abs(stage.near_field()[q])),
                     detector.slope(q) / detector.slope_error(q));
       else  // a transient shorter than one detector window, or a quantity that never changed
         std::printf("  watched quantity %zu: no drift measured over the transient\n", q);
