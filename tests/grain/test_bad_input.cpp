@@ -113,7 +113,7 @@ TEST_CASE("Dem::outlet_count names the wall index and its range (no std::out_of_
 TEST_CASE(
     "verlet_stability_limit and verlet_impact_limit refuse a massless or springless oscillator and negative damping") {
   CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, 0.0, 0.1), invalid_argument, "mass [kg] = 0");
-  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, -1e-6, 0.1), invalid_argument, "mass [kg] = -9.99");
+  CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, -1e-6, 0.1), invalid_argument, "mass [kg] = -1e-6");
   CHECK_THROWS_NAMING(verlet_stability_limit(0.0, 1e-6, 0.1), invalid_argument, "stiffness [N/m] = 0");
   CHECK_THROWS_NAMING(verlet_stability_limit(kNaN, 1e-6, 0.1), invalid_argument, "stiffness [N/m] = nan");
   CHECK_THROWS_NAMING(verlet_stability_limit(8000.0, 1e-6, -0.1), invalid_argument, "damping ratio zeta = -0.1");
