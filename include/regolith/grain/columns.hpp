@@ -26,6 +26,8 @@ struct ColumnHandle {
   std::size_t index;
 };
 
+struct CheckpointAccess;  // grain/checkpoint.hpp
+
 class GrainColumns {
  public:
   GrainColumns() = default;
@@ -81,9 +83,14 @@ class GrainColumns {
   }
 
  private:
+  friend struct CheckpointAccess;
   struct Base {
     std::string name;
     virtual ~Base() = default;
+    // The values as bytes, for a checkpoint (nullptr for a type that is not trivially copyable).
+    [[nodiscard]] virtual std::size_t element_bytes() const noexcept = 0;
+    [[nodiscard]] virtual void* bytes() noexcept = 0;
+    [[nodiscard]] virtual std::size_t count() const noexcept = 0;
     virtual void resize(std::size_t n) = 0;
     virtual void permute(std::span<const Index> new_to_old) = 0;
     [[nodiscard]] virtual std::unique_ptr<Base> clone() const = 0;
@@ -92,6 +99,14 @@ class GrainColumns {
   struct Column final : Base {
     std::vector<T> data;
     T fill{};
+    [[nodiscard]] std::size_t element_bytes() const noexcept override { return sizeof(T); }
+    [[nodiscard]] void* bytes() noexcept override {
+      if constexpr (std::is_trivially_copyable_v<T>)
+        return data.data();
+      else
+        return nullptr;
+    }
+    [[nodiscard]] std::size_t count() const noexcept override { return data.size(); }
     void resize(std::size_t n) override { data.resize(n, fill); }
     void permute(std::span<const Index> new_to_old) override {
       std::vector<T> out(new_to_old.size());

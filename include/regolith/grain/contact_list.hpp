@@ -242,6 +242,7 @@ class ContactList {
   }
 
  private:
+  friend struct CheckpointAccess;
   [[nodiscard]] const Pending* find_pending(Index lo, Index hi) const {
     const auto it = std::lower_bound(pending_.begin(), pending_.end(), std::pair<Index, Index>(lo, hi),
                                      [](const Pending& p, const std::pair<Index, Index>& key) {

@@ -394,6 +394,7 @@ class Dem {
   [[nodiscard]] const Params* pair_parameters() const noexcept { return pair_params_.data(); }
 
  private:
+  friend struct CheckpointAccess;
   using Kernel = PairKernel<Law>;
   using Tile = typename Kernel::Tile;
 

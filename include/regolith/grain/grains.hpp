@@ -36,6 +36,8 @@ struct GrainInit {
   bool rotates = true;
 };
 
+struct CheckpointAccess;  // grain/checkpoint.hpp
+
 class Grains {
  public:
   Grains() = default;
@@ -169,6 +171,7 @@ class Grains {
   }
 
  private:
+  friend struct CheckpointAccess;
   [[nodiscard]] Index capacity() const noexcept { return x_.cols(); }
 
   Index n_ = 0;

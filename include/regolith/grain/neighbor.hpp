@@ -119,6 +119,8 @@ enum class NeighborSearch {
   return std::max(floor, 2.0 * rebuild_interval * v_max * dt);
 }
 
+struct CheckpointAccess;  // grain/checkpoint.hpp
+
 /// Uniform cell grid with sorted members: dense (every cell of the Domain, counting sort) or
 /// sparse (occupied cells only, sorted by key; see NeighborSearch).
 class CellGrid {
@@ -339,6 +341,7 @@ class CellGrid {
     return count;
   }
 
+  friend struct CheckpointAccess;
   std::array<int, 3> n_{1, 1, 1};
   std::array<double, 3> size_{1, 1, 1}, lo_{0, 0, 0};
   std::array<bool, 3> periodic_{false, false, false};
@@ -483,6 +486,7 @@ class VerletList {
   }
 
  private:
+  friend struct CheckpointAccess;
   double skin_ = 0.0;
   MinimumImage image_;
   CellGrid cells_;

@@ -168,6 +168,7 @@ class WallSet {
   }
 
  private:
+  friend struct CheckpointAccess;
   std::vector<Wall> walls_;
   std::vector<int> contact_walls_;
   std::vector<Params> wall_params_;  // contact wall cw, grain material a: [cw * nm + a]

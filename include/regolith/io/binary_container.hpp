@@ -177,6 +177,138 @@ inline std::string hex64(std::uint64_t v) {
   return text;
 }
 
+/// Named text fields of a configuration (a checkpoint's fingerprint): numbers printed with 17
+/// significant digits, so two fields are equal exactly when the values are bitwise equal.
+class ConfigFields {
+ public:
+  void add(std::string name, std::string value) { fields_.emplace_back(std::move(name), std::move(value)); }
+  void add(std::string name, double v) { add(std::move(name), number(v)); }
+  void add(std::string name, long long v) { add(std::move(name), std::to_string(v)); }
+  /// A table as its length and the XXH64 of its bytes.
+  void add_digest(std::string name, const void* data, std::size_t bytes, std::size_t count) {
+    add(std::move(name), std::to_string(count) + " values, xxh64 " + hex64(Xxh64::of(data, bytes)));
+  }
+  [[nodiscard]] const std::vector<std::pair<std::string, std::string>>& fields() const noexcept { return fields_; }
+  static std::string number(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return text;
+  }
+  void write(ContainerWriter& w) const {
+    w.pod(static_cast<std::uint64_t>(fields_.size()));
+    for (const auto& [name, value] : fields_) {
+      w.text(name);
+      w.text(value);
+    }
+  }
+  /// Reads the fields a file holds and compares them with these: a difference throws
+  /// invalid_argument "<label> was made with <field> <theirs>, this <owner> has <mine>".
+  void check(ContainerReader& r, const std::string& label, const std::string& owner) const {
+    const auto n = r.pod<std::uint64_t>("the fingerprint field count");
+    if (n > r.left() / 16) r.fail_at("the fingerprint claims more fields than the file can hold");
+    std::vector<std::pair<std::string, std::string>> theirs;
+    for (std::uint64_t i = 0; i < n; ++i) {
+      std::string name = r.text(4096, "a fingerprint field name");
+      std::string value = r.text(1 << 16, "a fingerprint field value");
+      theirs.emplace_back(std::move(name), std::move(value));
+    }
+    std::vector<std::string> diff;
+    for (const auto& [name, value] : fields_) {
+      const auto it = std::find_if(theirs.begin(), theirs.end(), [&](const auto& t) { return t.first == name; });
+      if (it == theirs.end())
+        diff.push_back("no " + name + " (this " + owner + " has " + value + ")");
+      else if (it->second != value)
+        diff.push_back(name + " " + it->second + ", this " + owner + " has " + value);
+    }
+    for (const auto& [name, value] : theirs)
+      if (std::none_of(fields_.begin(), fields_.end(), [&](const auto& m) { return m.first == name; }))
+        diff.push_back(name + " " + value + ", which this " + owner + " does not have");
+    if (diff.empty()) return;
+    std::string msg = "regolith: " + label + " was made with " + diff[0];
+    for (std::size_t i = 1; i < std::min<std::size_t>(diff.size(), 4); ++i) msg += "; and with " + diff[i];
+    if (diff.size() > 4) msg += "; and " + std::to_string(diff.size() - 4) + " more differences";
+    throw invalid_argument(msg);
+  }
+
+ private:
+  std::vector<std::pair<std::string, std::string>> fields_;
+};
+
+/// The frame of a container: `magic` (8 bytes), format version (u32), byte-order marker (u32),
+/// the body, the trailer ending in `end_marker`.
+struct ContainerFormat {
+  const char* kind;  ///< what the file is, in messages ("DEM checkpoint")
+  char magic[8];
+  std::uint32_t version;
+  char end_marker[8];
+  static constexpr std::uint32_t byte_order_marker = 0x01020304u;
+  static constexpr std::uint64_t header_bytes = 16;
+  void write_header(ContainerWriter& w) const {
+    w.raw(magic, sizeof magic);
+    w.pod(version);
+    w.pod(byte_order_marker);
+  }
+  /// Checks the header, the trailer against the file size and the checksum over every byte
+  /// of `is` (file_bytes long), then returns a reader of the body, positioned after the header.
+  /// Failures throw invalid_argument "regolith: <label>: ...".
+  [[nodiscard]] ContainerReader open(std::istream& is, const std::string& label, std::uint64_t file_bytes) const {
+    const auto fail = [&](const std::string& what) { throw invalid_argument("regolith: " + label + ": " + what); };
+    char head[16];
+    is.read(head, 16);
+    if (is.gcount() < 8 || std::memcmp(head, magic, 8) != 0)
+      fail(std::string("is not a regolith ") + kind + " (wrong magic bytes)");
+    if (is.gcount() < 16 || file_bytes < header_bytes + container_trailer_bytes)
+      fail("is truncated (" + std::to_string(file_bytes) + " bytes)");
+    std::uint32_t v, order;
+    std::memcpy(&v, head + 8, 4);
+    std::memcpy(&order, head + 12, 4);
+    if (order != byte_order_marker) {
+      if (order == 0x04030201u) fail("was written on a machine of the other byte order");
+      fail("is damaged (the byte-order marker is " + hex64(order) + ")");
+    }
+    if (v != version)
+      fail("has format version " + std::to_string(v) + ", this build reads version " + std::to_string(version));
+    char tail[24];
+    is.seekg(static_cast<std::streamoff>(file_bytes - container_trailer_bytes));
+    is.read(tail, 24);
+    if (is.gcount() != 24) fail("could not read its last 24 bytes");
+    std::uint64_t body_bytes, stored;
+    std::memcpy(&body_bytes, tail, 8);
+    std::memcpy(&stored, tail + 16, 8);
+    if (std::memcmp(tail + 8, end_marker, 8) != 0)
+      fail("is truncated or damaged (no end marker in its last bytes; " + std::to_string(file_bytes) + " bytes)");
+    if (body_bytes != file_bytes - container_trailer_bytes)
+      fail("is truncated or damaged (its trailer counts " + std::to_string(body_bytes) +
+           " bytes before it, the file has " + std::to_string(file_bytes - container_trailer_bytes) + ")");
+    is.clear();
+    is.seekg(0);
+    Xxh64 h;
+    if (!hash_stream(is, file_bytes - 8, h)) fail("could not be read through");
+    if (h.digest() != stored)
+      fail("is damaged (checksum " + hex64(h.digest()) + " over " + std::to_string(file_bytes - 8) +
+           " bytes, the file records " + hex64(stored) + ")");
+    is.clear();
+    is.seekg(static_cast<std::streamoff>(header_bytes));
+    return ContainerReader(is, label, header_bytes, body_bytes);
+  }
+};
+
+/// Opens a file for ContainerFormat::open: returns its size, throws invalid_argument
+/// "regolith: cannot open <kind> <path>: <reason>".
+inline std::uint64_t open_for_reading(std::ifstream& is, const std::filesystem::path& path, std::string_view kind) {
+  std::error_code ec;
+  const auto fail = [&](const std::string& why) {
+    throw invalid_argument("regolith: cannot open " + std::string(kind) + " " + path.string() + ": " + why);
+  };
+  if (!std::filesystem::is_regular_file(path, ec)) fail(ec ? ec.message() : std::string("not a regular file"));
+  const std::uint64_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) fail(ec.message());
+  errno = 0;
+  is.open(path, std::ios::binary);
+  if (!is) fail(errno != 0 ? std::strerror(errno) : "cannot be read");
+  return bytes;
+}
+
 /// Writes a file through a temporary file in the same directory renamed into place:
 /// write(std::ostream&) fills it. Failures throw invalid_argument "regolith: cannot write
 /// <kind> <path>: ..." naming the operating system's reason, and remove the temporary file.
