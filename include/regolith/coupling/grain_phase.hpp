@@ -67,6 +67,7 @@
 #include "regolith/gas/gas_view.hpp"
 #include "regolith/gas/grid.hpp"
 #include "regolith/grain/grains.hpp"
+#include "regolith/io/binary_container.hpp"
 #include "regolith/io/csv.hpp"
 #include "regolith/io/vtk.hpp"
 
@@ -107,8 +108,7 @@ struct CellLayout {
 /// Any grid that numbers its (x, r) cells i + nx j (gas::AxisymmetricGrid,
 /// gas::GradedAxisymmetricGrid).
 template <class Grid>
-  requires Grid::axisymmetric
-[[nodiscard]] CellLayout meridian_plane_layout(const Grid& grid) {
+requires Grid::axisymmetric [[nodiscard]] CellLayout meridian_plane_layout(const Grid& grid) {
   const int nx = grid.cells()[0], nr = grid.cells()[1];
   CellLayout l;
   l.order.reserve(static_cast<std::size_t>(nx) * static_cast<std::size_t>(nr));
@@ -133,6 +133,48 @@ class GrainPhaseSampler {
     total_.assign(volumes_.size(), Sums{});
     stats_ = BatchMeans(volumes_.size() * GrainPhaseFields::field_count);
   }
+  /// Writes the accumulators to a checkpoint (scene/checkpoint.hpp); read_state reads a
+  /// sampler back, every count checked.
+  void write_state(io::ContainerWriter& w) const {
+    static_assert(sizeof(Sums) == 8 * sizeof(double), "Sums gained a member: write it here");
+    w.vec(volumes_);
+    w.pod(batch_samples_);
+    w.vec(batch_);
+    w.vec(total_);
+    w.vec(stats_.raw_counts());
+    w.vec(stats_.raw_means());
+    w.vec(stats_.raw_squared_deviations());
+    w.pod(in_batch_);
+    const long long counters[4] = {samples_, batches_, last_outside_, outside_total_};
+    w.pod(counters);
+    w.pod(outside_real_);
+  }
+  [[nodiscard]] static GrainPhaseSampler read_state(io::ContainerReader& r, std::size_t cells) {
+    auto volumes = r.vec_of<double>(cells, "the grain-phase cell volumes");
+    const auto batch_samples = r.pod<int>("the grain-phase batch size");
+    if (batch_samples < 1) r.fail_at("has a grain-phase batch of " + std::to_string(batch_samples) + " samples");
+    for (const double v : volumes)
+      if (!(v > 0.0)) r.fail_at("has a grain-phase cell volume of " + io::ConfigFields::number(v));
+    GrainPhaseSampler s(std::move(volumes), batch_samples);
+    s.batch_ = r.vec_of<Sums>(cells, "the grain-phase batch sums");
+    s.total_ = r.vec_of<Sums>(cells, "the grain-phase totals");
+    const std::size_t q = cells * GrainPhaseFields::field_count;
+    auto counts = r.vec_of<long long>(q, "the grain-phase batch means");
+    auto means = r.vec_of<double>(q, "the grain-phase batch means");
+    auto m2 = r.vec_of<double>(q, "the grain-phase batch means");
+    for (const long long c : counts)
+      if (c < 0) r.fail_at("has a negative grain-phase batch count");
+    s.stats_.restore(std::move(counts), std::move(means), std::move(m2));
+    s.in_batch_ = r.pod<int>("the grain-phase batch position");
+    const auto counters = r.pod<std::array<long long, 4>>("the grain-phase counters");
+    if (s.in_batch_ < 0 || s.in_batch_ > batch_samples || counters[0] < 0 || counters[1] < 0 || counters[2] < 0 ||
+        counters[3] < 0)
+      r.fail_at("has grain-phase counters out of range");
+    s.samples_ = counters[0], s.batches_ = counters[1], s.last_outside_ = counters[2], s.outside_total_ = counters[3];
+    s.outside_real_ = r.pod<double>("the grain-phase outside count");
+    return s;
+  }
+
   /// The cells of a gas view (their volumes read once, here).
   template <gas::GasView V>
   explicit GrainPhaseSampler(const V& view, int batch_samples = 50)

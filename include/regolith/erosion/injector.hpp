@@ -158,6 +158,32 @@ class Injector {
   [[nodiscard]] double total_eroded() const noexcept { return sum(eroded_); }
   [[nodiscard]] double total_released() const noexcept { return sum(released_mass_); }
   [[nodiscard]] double total_held() const noexcept { return sum(held_); }
+  /// What the injector has accumulated, one entry per ring each (a checkpoint's state: the
+  /// random numbers are keyed by the release counts, so these are the whole state).
+  struct State {
+    std::vector<double> held, eroded, released_mass, next_diameter;  ///< [kg], [kg], [kg], [m]
+    std::vector<long long> released;                                 ///< simulated grains
+  };
+  [[nodiscard]] State state() const { return {held_, eroded_, released_mass_, next_diameter_, released_}; }
+  /// Restores a state() of an injector on the same rings; throws invalid_argument naming the
+  /// array that has the wrong length or a value out of range (nothing is changed then).
+  void restore(State s) {
+    const std::size_t n = rings_.rings();
+    for (const auto* v : {&s.held, &s.eroded, &s.released_mass, &s.next_diameter}) {
+      if (v->size() != n)
+        throw invalid_argument("Injector::restore: an accumulator has " + std::to_string(v->size()) +
+                               " rings, the injector has " + std::to_string(n));
+      for (const double x : *v)
+        if (!(x >= 0.0) || !std::isfinite(x))
+          throw invalid_argument("Injector::restore: an accumulator holds " + regolith::detail::format_value(x) +
+                                 "; masses and diameters are finite and >= 0");
+    }
+    if (s.released.size() != n) throw invalid_argument("Injector::restore: the release counts have the wrong length");
+    for (const long long k : s.released)
+      if (k < 0) throw invalid_argument("Injector::restore: a negative release count " + std::to_string(k));
+    held_ = std::move(s.held), eroded_ = std::move(s.eroded), released_mass_ = std::move(s.released_mass);
+    next_diameter_ = std::move(s.next_diameter), released_ = std::move(s.released);
+  }
   [[nodiscard]] double grain_mass(double diameter) const noexcept {
     return settings_.grain_density * std::numbers::pi / 6.0 * diameter * diameter * diameter;
   }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -16,6 +17,7 @@
 #include "regolith/core/eigen.hpp"
 #include "regolith/core/errors.hpp"
 #include "regolith/grain/wall.hpp"
+#include "regolith/io/binary_container.hpp"
 #include "regolith/io/csv.hpp"
 #include "regolith/scene/observers/observable.hpp"
 
@@ -74,6 +76,36 @@ class OutflowLedger {
   /// The outlets seen so far (wall indices, increasing).
   [[nodiscard]] const std::vector<int>& outlets() const noexcept { return outlets_; }
   [[nodiscard]] std::size_t departures() const noexcept { return records_.size(); }
+
+  /// Writes the records to a checkpoint (scene/checkpoint.hpp); read_state reads them back
+  /// into a ledger of the same W, checking every outlet index.
+  void write_state(io::ContainerWriter& w) const {
+    w.pod(weight_);
+    w.pod(static_cast<std::uint64_t>(records_.size()));
+    for (const Record& r : records_) {
+      const double v[6] = {r.time, r.kg, r.velocity[0], r.velocity[1], r.velocity[2], r.radial_speed};
+      w.pod(r.wall);
+      w.pod(v);
+    }
+  }
+  void read_state(io::ContainerReader& r) {
+    const auto w = r.pod<double>("the outflow ledger's W");
+    if (w != weight_) r.fail_at("has an outflow ledger of W = " + io::ConfigFields::number(w));
+    const auto n = r.pod<std::uint64_t>("the outflow record count");
+    if (n > r.left() / 52) r.fail_at("claims " + std::to_string(n) + " outflow records");
+    std::vector<Record> records(static_cast<std::size_t>(n));
+    std::vector<int> outlets;
+    for (Record& x : records) {
+      x.wall = r.pod<int>("an outflow record");
+      const auto v = r.pod<std::array<double, 6>>("an outflow record");
+      if (x.wall < 0) r.fail_at("has an outflow record of outlet " + std::to_string(x.wall));
+      x.time = v[0], x.kg = v[1], x.velocity = Vec3(v[2], v[3], v[4]), x.radial_speed = v[5];
+      const auto at = std::lower_bound(outlets.begin(), outlets.end(), x.wall);
+      if (at == outlets.end() || *at != x.wall) outlets.insert(at, x.wall);
+    }
+    records_.swap(records);
+    outlets_.swap(outlets);
+  }
 
   /// Totals through outlet `wall`, or through all outlets with wall = -1.
   [[nodiscard]] OutflowTotals totals(int wall = -1) const {
