@@ -1,6 +1,7 @@
 // Umbrella header of the grain (DEM) layer.
 #pragma once
 #include "regolith/core.hpp"
+#include "regolith/grain/checkpoint.hpp"
 #include "regolith/grain/contact.hpp"
 #include "regolith/grain/dem.hpp"
 #include "regolith/grain/dem_forces.hpp"

@@ -4,6 +4,7 @@
 // ground and to a surface asset.
 #pragma once
 #include "regolith/core.hpp"
+#include "regolith/scene/checkpoint.hpp"
 #include "regolith/scene/grain_statistics.hpp"
 #include "regolith/scene/hand_off.hpp"
 #include "regolith/scene/outputs.hpp"

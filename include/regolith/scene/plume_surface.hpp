@@ -65,6 +65,8 @@
 
 namespace regolith::scene {
 
+struct SceneCheckpointAccess;  // scene/checkpoint.hpp
+
 /// The absent hand-off: departing grains are counted (mass ledger) and dropped.
 struct NoHandOff {};
 
@@ -152,18 +154,19 @@ class PlumeSurface {
 
   // ---- the stages ----
 
-  /// Stages 2-5 with their settings (stage 4 only with a TwoWay scheme).
-  /// Stage 2 is skipped when it has already run or was resumed (resume_plume). After each
-  /// stage, `after_stage(report)` is called (stage 4's report says "absent" without TwoWay):
-  /// the place to print it, or to save stage 2 (save_plume) before stage 3 starts.
+  /// Stages 2-5 with their settings (stage 4 only with a TwoWay scheme). The stages already
+  /// done (stages_done(): run before, or read back by resume / resume_plume) are skipped.
+  /// After each stage, done now or before, `after_stage(report)` is called (stage 4's report
+  /// says "absent" without TwoWay; a stage read back has report.resumed): the place to print
+  /// it, or to save the scene (save) before the next stage starts.
   template <class AfterStage>
   requires std::invocable<AfterStage&, const StageReport&>
   void run(const Stages& stages, AfterStage&& after_stage) {
-    if (!plume_done_) run_plume(stages.plume);
+    if (done_ < 2) run_plume(stages.plume);
     after_stage(reports_[0]);
-    after_stage(run_grains(stages.grains));
-    after_stage(run_two_way(stages.two_way));
-    after_stage(run_grains_again(stages.grains_again));
+    after_stage(done_ < 3 ? run_grains(stages.grains) : reports_[1]);
+    after_stage(done_ < 4 ? run_two_way(stages.two_way) : reports_[2]);
+    after_stage(done_ < 5 ? run_grains_again(stages.grains_again) : reports_[3]);
   }
   void run(const Stages& stages = Stages::reference()) {
     run(stages, [](const StageReport&) {});
@@ -173,12 +176,12 @@ class PlumeSurface {
   /// and the erosion law (calibrated) follow from it.
   const StageReport& run_plume(const GasStageSettings& s = {}) {
     s.validate();
-    require(!plume_done_, "PlumeSurface::run_plume: stage 2 has already run (or was resumed)");
+    require(done_ == 0, "PlumeSurface::run_plume: stage 2 has already run (or was resumed)");
     StageReport& r = reports_[0];
     r = StageReport{};
     r.stage = 2;
     gas_stage(s, r, [](PlumeSurface& self) { self.gas_.step(); });
-    plume_done_ = true;
+    done_ = 2;
     plume_field_ = gas::GasField::from_sampler(gas_);
     after_gas_field(*plume_field_, r, /*calibrate=*/true);
     return r;
@@ -186,7 +189,7 @@ class PlumeSurface {
 
   /// Stage 3: grains in the frozen stage-2 field until steady, then averaged.
   const StageReport& run_grains(const GrainStageSettings& s = {}) {
-    require(plume_done_, "PlumeSurface::run_grains: stage 2 (run_plume or resume_plume) must come first");
+    require(done_ >= 2, "PlumeSurface::run_grains: stage 2 (run_plume or resume_plume) must come first");
     return grain_stage(3, *plume_field_, s);
   }
 
@@ -199,10 +202,11 @@ class PlumeSurface {
     r.stage = 4;
     if constexpr (!two_way) {
       (void)s;
+      if (done_ >= 3) done_ = std::max(done_, 4);
       return r;
     } else {
       s.validate();
-      require(grains_done_, "PlumeSurface::run_two_way: stage 3 must come first");
+      require(done_ >= 3, "PlumeSurface::run_two_way: stage 3 must come first");
       coupling::Coupler coupler(gas_, dem_, scheme_);
       coupler.set_grain_step_bound(grain_step_);
       gas_stage(s, r, [&](PlumeSurface& self) {
@@ -215,13 +219,14 @@ class PlumeSurface {
       grain_step_ = coupler.grain_step_bound();
       two_way_field_ = gas::GasField::from_sampler(gas_);
       after_gas_field(*two_way_field_, r, /*calibrate=*/false);
+      done_ = std::max(done_, 4);
       return r;
     }
   }
 
   /// Stage 5: grains again in the frozen field of stage 4 (stage 2's without TwoWay).
   const StageReport& run_grains_again(const GrainStageSettings& s = {}) {
-    require(grains_done_, "PlumeSurface::run_grains_again: stage 3 must come first");
+    require(done_ >= 3, "PlumeSurface::run_grains_again: stage 3 must come first");
     if constexpr (two_way)
       require(two_way_field_.has_value(), "PlumeSurface::run_grains_again: stage 4 must come first (TwoWay)");
     return grain_stage(5, two_way_field_ ? *two_way_field_ : *plume_field_, s);
@@ -231,14 +236,14 @@ class PlumeSurface {
 
   /// Writes the gas after stage 2 (molecules, RNG streams, samplers: gas/checkpoint.hpp).
   void save_plume(const std::filesystem::path& path) const {
-    require(plume_done_ && !grains_done_, "PlumeSurface::save_plume: call it after stage 2, before stage 3");
+    require(done_ == 2, "PlumeSurface::save_plume: call it after stage 2, before stage 3 (save: after any stage)");
     gas::save_checkpoint(gas_, path);
   }
   /// Reads a checkpoint written by save_plume into this scene's gas (same set-up, checked by
   /// the checkpoint's fingerprint) in place of run_plume: the field, the loads and the
   /// calibration are rebuilt from the restored sampler, bitwise as after run_plume.
   const StageReport& resume_plume(const std::filesystem::path& path) {
-    require(!plume_done_, "PlumeSurface::resume_plume: stage 2 has already run");
+    require(done_ == 0, "PlumeSurface::resume_plume: stage 2 has already run");
     gas::load_checkpoint(gas_, path);
     StageReport& r = reports_[0];
     r = StageReport{};
@@ -247,11 +252,27 @@ class PlumeSurface {
     r.steps = gas_.step_count();
     r.simulated_time = gas_.time();
     r.molecules = static_cast<double>(gas_.store().size());
-    plume_done_ = true;
+    done_ = 2;
     plume_field_ = gas::GasField::from_sampler(gas_);
     after_gas_field(*plume_field_, r, /*calibrate=*/true);
     return r;
   }
+
+  // ---- save and resume after any stage (scene/checkpoint.hpp) ----
+
+  /// Writes the whole scene after stage 2, 3, 4 or 5 to one file: the gas (gas/checkpoint.hpp),
+  /// the Dem (grain/checkpoint.hpp), the injector, the stage fields, loads and fluxes, the
+  /// calibrated law, the reports, history, departures and ledgers (docs/plume-surface.md,
+  /// "Save and resume"). Observers are the caller's and are not saved.
+  void save(const std::filesystem::path& path) const;
+  /// Reads a file written by save into this scene, built the same way and not run yet (every
+  /// part's configuration is checked and a difference named): run() then continues with the
+  /// stages after the saved one, bitwise as the run that never stopped. Returns the report of
+  /// the last stage saved. Throws invalid_argument naming the file and the problem; the
+  /// scene is unchanged then.
+  const StageReport& resume(const std::filesystem::path& path);
+  /// The last stage done: 0 before stage 2, then 2, 3, 4 (also when absent), 5.
+  [[nodiscard]] int stages_done() const noexcept { return done_; }
 
   // ---- state ----
 
@@ -336,6 +357,7 @@ class PlumeSurface {
   [[nodiscard]] const PlumeFrame& frame() const noexcept { return ground_; }
 
  private:
+  friend struct SceneCheckpointAccess;
   static Scheme with_weight(Scheme scheme, const SceneSettings& s) {
     require_positive("SceneSettings::parcel_weight (real grains per simulated grain)", s.parcel_weight);
     scheme.settings.parcel_weight = s.parcel_weight;
@@ -598,7 +620,7 @@ class PlumeSurface {
     if constexpr (requires(L l) { l.coefficient; }) r.erosion_coefficient = erosion_.law.coefficient;
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     grain_step_ = coupler.grain_step_bound();
-    grains_done_ = true;
+    done_ = std::max(done_, stage);
     stage_ = stage;
     return r;
   }
@@ -610,7 +632,7 @@ class PlumeSurface {
   HandOff hand_off_;
   PlumeFrame ground_;
   double grain_step_ = 0.0;
-  bool plume_done_ = false, grains_done_ = false;
+  int done_ = 0;  // the last stage done, in the order 2, 3, 4 (absent or not), 5 (0: none)
   int stage_ = 0;
   std::optional<gas::GasField> plume_field_, two_way_field_;
   std::optional<erosion::Injector<S>> injector_;
@@ -629,3 +651,5 @@ class PlumeSurface {
 };
 
 }  // namespace regolith::scene
+
+#include "regolith/scene/checkpoint.hpp"  // save and resume: defined after the class
