@@ -211,9 +211,9 @@ struct MassLedger {
 /// What a stage did.
 struct StageReport {
   int stage = 0;
-  bool ran = false;      ///< false: absent (stage 4 without TwoWay) or resumed from a file
+  bool ran = false;      ///< false: absent (stage 4 without TwoWay) or stage 2 read by resume_plume
   bool steady = false;   ///< the convergence test passed before max_steps / max_time
-  bool resumed = false;  ///< stage 2 read back from a checkpoint
+  bool resumed = false;  ///< read back from a checkpoint (resume_plume: stage 2; resume: every stage saved)
   long long steps = 0;   ///< gas steps (2, 4) or grain intervals (3, 5), transient + sampling
   long long transient_steps = 0;
   double simulated_time = 0.0;  ///< [s] of the stage
