@@ -6,15 +6,18 @@
 // that is not resumable (damaged file, other configuration) is refused and left unchanged.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regolith/coupling.hpp>
 #include <regolith/erosion.hpp>
 #include <regolith/gas.hpp>
 #include <regolith/grain.hpp>
 #include <regolith/scene.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -85,6 +88,9 @@ TEST_CASE("PlumeSurface: stopped after stage 2, 3 or 4, saved and resumed by a n
   REQUIRE(whole.stages_done() == 5);
   REQUIRE(whole.mass_ledger().released_grains > 20);  // grains are in play from stage 3 on
   const std::vector<double> want = final_state(whole);
+  MESSAGE("uninterrupted run: " << whole.mass_ledger().released_grains << " grains released, "
+                                << whole.departures().size() << " departed, " << whole.history().size()
+                                << " history rows");
 
   for (const int k : {2, 3, 4}) {
     CAPTURE(k);
@@ -152,4 +158,50 @@ TEST_CASE("PlumeSurface::resume refuses a damaged file and another set-up, and l
   CHECK_THROWS_WITH_AS(other.resume(path), doctest::Contains("injector seed 11, this scene has 12"), invalid_argument);
   CHECK(other.stages_done() == 0);
   std::filesystem::remove(path);
+}
+
+TEST_CASE("The hand-off rebuilt from the departures in one call holds the bits of the one fed during the run") {
+  // what resume relies on: BallisticHandOff::add accumulates grain by grain in input order, so
+  // the batches the run happened to hand over do not change any sum
+  scene::HandOffSettings s;
+  s.asset = scene::AssetPlacement{};
+  scene::BallisticHandOff during{s}, rebuilt{s};
+  std::vector<scene::DepartingGrain> all;
+  for (std::uint32_t k = 0; k < 600; ++k) {
+    Rng rng(5, 0, k);
+    scene::DepartingGrain g;
+    g.id = k;
+    g.position = Vec3(2.0 * rng.uniform(), 3.0 * (rng.uniform() - 0.5), 3.0 * (rng.uniform() - 0.5));
+    g.velocity = Vec3(60.0 * rng.uniform(), 400.0 * (rng.uniform() - 0.5), 400.0 * (rng.uniform() - 0.5));
+    g.time = 1e-3 * k;
+    g.diameter = 1e-4 * (1.0 + 9.0 * rng.uniform());
+    g.mass = 2700.0 * std::numbers::pi / 6.0 * g.diameter * g.diameter * g.diameter;
+    g.weight = 500.0;
+    all.push_back(g);
+  }
+  for (std::size_t b = 0; b < all.size();) {  // batches of 1, 2, 3, ... grains, as intervals hand them over
+    const std::size_t n = std::min(all.size() - b, 1 + b % 7);
+    during.add(std::span<const scene::DepartingGrain>(all.data() + b, n));
+    b += n;
+  }
+  rebuilt.add(std::span<const scene::DepartingGrain>(all));
+  const auto tally = [](const scene::Ledger& l) {
+    std::vector<double> v;
+    for (const scene::Tally& t : {l.departed, l.landed, l.deposited, l.asset, l.escaped})
+      v.insert(v.end(), {double(t.simulated), t.real, t.mass});
+    for (const scene::Tally& t : l.by_fate) v.insert(v.end(), {double(t.simulated), t.real, t.mass});
+    return v;
+  };
+  CHECK(during.ledger().landed.simulated > 100);  // most land, some do not: both paths are exercised
+  CHECK(during.ledger().departed.simulated == 600);
+  CHECK(tally(during.ledger()) == tally(rebuilt.ledger()));
+  const scene::DepositionMap& a = during.deposition();
+  const scene::DepositionMap& b = rebuilt.deposition();
+  std::size_t differing = 0;
+  for (int sector = 0; sector < a.bins().sectors; ++sector)
+    for (int size = 0; size < a.size_bins(); ++size)
+      for (int ring = 0; ring < a.bins().distance_bins; ++ring)
+        differing += a.mass(sector, size, ring) != b.mass(sector, size, ring) ||
+                     a.grains(sector, size, ring) != b.grains(sector, size, ring);
+  CHECK(differing == 0);
 }
