@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -321,9 +322,14 @@ struct SceneCheckpointAccess {
   }
   static std::optional<gas::GasField> read_field(const std::string& bytes, const std::filesystem::path& from) {
     if (bytes.empty()) return std::nullopt;
-    const std::filesystem::path tmp =
-        std::filesystem::temp_directory_path() /
-        ("regolith-field-" + std::to_string(std::hash<std::string>{}(from.string() + bytes.substr(0, 64))) + ".part");
+    // a name no other reading in this process uses (the counter) nor another process likely
+    // uses at the same time (the file's path, the field's own checksum in its last bytes)
+    static std::atomic<std::uint64_t> readings{0};
+    const std::filesystem::path tmp = std::filesystem::temp_directory_path() /
+                                      ("regolith-field-" +
+                                       std::to_string(std::hash<std::string>{}(
+                                           from.string() + bytes.substr(bytes.size() > 8 ? bytes.size() - 8 : 0))) +
+                                       "-" + std::to_string(readings++) + ".part");
     {
       std::ofstream os(tmp, std::ios::binary);
       os.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
