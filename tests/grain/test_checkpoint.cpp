@@ -201,3 +201,38 @@ TEST_CASE("A damaged DEM checkpoint is refused by its checksum, another configur
                          invalid_argument);
   }
 }
+
+TEST_CASE("A DEM checkpoint without contacts (NoContact) continues bitwise") {
+  const auto path = std::filesystem::temp_directory_path() / "regolith_test_grain_checkpoint_nocontact.dem";
+  DemSettings s;
+  s.time_step = 1e-3;
+  s.domain = {Vec3(-1.0, -1.0, 0.0), Vec3(1.0, 1.0, 4.0), {false, false, false}};
+  auto make = [&] {
+    Dem<NoContact, VelocityVerlet, Gravity> d({Material{}}, s, NoContact{}, VelocityVerlet{}, Gravity{});
+    d.add_wall(Wall::elastic(Vec3::Zero(), Vec3::UnitZ(), "ground"));
+    d.add_wall(Wall::outlet(Vec3(0.0, 0.0, 3.0), -Vec3::UnitZ(), "top"));
+    return d;
+  };
+  auto a = make();
+  for (std::uint32_t k = 0; k < 50; ++k) {
+    Rng rng(3, 0, k);
+    a.insert({.position = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 0.1 + 2.0 * rng.uniform()),
+              .velocity = Vec3(0.0, 0.0, 4.0 * rng.uniform() - 1.0),
+              .radius = 1e-3});
+  }
+  a.run(300);
+  save_checkpoint(a, path);
+  a.run(700);
+  auto b = make();
+  load_checkpoint(b, path);
+  b.run(700);
+  std::filesystem::remove(path);
+  CHECK(a.outlet_count(1) > 0);
+  CHECK(b.outlet_count(1) == a.outlet_count(1));
+  REQUIRE(b.grains().size() == a.grains().size());
+  for (Index i = 0; i < a.grains().size(); ++i) {
+    CHECK(b.grains().id(i) == a.grains().id(i));
+    CHECK(b.grains().position(i) == a.grains().position(i));
+    CHECK(b.grains().velocity(i) == a.grains().velocity(i));
+  }
+}
