@@ -30,8 +30,9 @@ namespace {
 
 constexpr double cell = 0.2, weight = 500.0;
 
+template <class Scheme = coupling::TwoWay<coupling::WithHeat>>
 auto make_scene(std::uint64_t injector_seed = 11) {
-  coupling::TwoWay<coupling::WithHeat> scheme;
+  Scheme scheme;
   scheme.settings.parcel_weight = weight;
   return scene::PlumeSurface(test::smoke::make_gas(cell, 150.0, 7), test::smoke::make_dem(), scheme,
                              test::smoke::erosion_setup(weight, injector_seed),
@@ -124,6 +125,38 @@ TEST_CASE("PlumeSurface: stopped after stage 2, 3 or 4, saved and resumed by a n
   }
 }
 
+TEST_CASE("PlumeSurface with OneWay (no stage 4): saved after stage 3 or the absent stage 4, resumed, ends the same") {
+  const scene::Stages stages = short_stages();
+  using OneWay = coupling::OneWay<coupling::WithHeat>;
+  auto whole = make_scene<OneWay>();
+  whole.run(stages);
+  CHECK_FALSE(whole.report(4).ran);
+  const std::vector<double> want = final_state(whole);
+  for (const int k : {3, 4}) {
+    CAPTURE(k);
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("regolith_test_scene_checkpoint_oneway_" + std::to_string(k) + ".bin");
+    {
+      auto first = make_scene<OneWay>();
+      first.run_plume(stages.plume);
+      first.run_grains(stages.grains);
+      if (k == 4) first.run_two_way(stages.two_way);  // absent: only the stage counter moves
+      REQUIRE(first.stages_done() == k);
+      first.save(path);
+    }
+    auto second = make_scene<OneWay>();
+    second.resume(path);
+    second.run(stages);
+    CHECK(second.stages_done() == 5);
+    const std::vector<double> got = final_state(second);
+    REQUIRE(got.size() == want.size());
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) differing += std::memcmp(&got[i], &want[i], sizeof(double)) != 0;
+    CHECK(differing == 0);
+    std::filesystem::remove(path);
+  }
+}
+
 TEST_CASE("PlumeSurface::resume refuses a damaged file and another set-up, and leaves the scene unchanged") {
   const scene::Stages stages = short_stages();
   const auto path = std::filesystem::temp_directory_path() / "regolith_test_scene_checkpoint_bad.bin";
@@ -154,7 +187,7 @@ TEST_CASE("PlumeSurface::resume refuses a damaged file and another set-up, and l
     CHECK(sc.gas().store().size() == 0);
     std::filesystem::remove(damaged);
   }
-  auto other = make_scene(12);  // another injector seed
+  auto other = make_scene<>(12);  // another injector seed
   CHECK_THROWS_WITH_AS(other.resume(path), doctest::Contains("injector seed 11, this scene has 12"), invalid_argument);
   CHECK(other.stages_done() == 0);
   std::filesystem::remove(path);
