@@ -383,6 +383,9 @@ bool print_spray_summary(std::FILE* out, const Scene& sc, const SprayWatch& watc
     std::fprintf(out, "  spray at the asset     %.4g kg, %.4g real grains\n", ho.spray().total_mass(),
                  ho.spray().total_grains());
   }
+  for (const int k : {2, 3, 4, 5})
+    if (sc.report(k).ran && !sc.report(k).steady)
+      std::fprintf(out, "  stage %d was NOT steady within its transient budget: raise it (Stages::scale_budgets)\n", k);
   return ml.released_grains == ml.in_domain_grains + ml.departed_grains &&
          std::abs(ml.imbalance()) <= 1e-9 * std::max(ml.released, 1e-300);
 }

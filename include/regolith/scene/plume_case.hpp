@@ -89,6 +89,18 @@ struct GrainSizes {
   }
 };
 
+/// The parcel weight W [real grains per simulated grain] that keeps about `simulated` grains
+/// aloft when `mass_rate` [kg/s] of grains of `grain_mass` [kg] each stays `residence_time` [s]
+/// in the domain; at least 1.
+[[nodiscard]] inline double parcel_weight_for(double mass_rate, double residence_time, double simulated,
+                                              double grain_mass) {
+  require_positive("parcel_weight_for mass_rate [kg/s]", mass_rate);
+  require_positive("parcel_weight_for residence_time [s]", residence_time);
+  require_positive("parcel_weight_for simulated grains", simulated);
+  require_positive("parcel_weight_for grain_mass [kg]", grain_mass);
+  return std::max(1.0, std::round(mass_rate * residence_time / (grain_mass * simulated)));
+}
+
 /// The gas domain: the cylinder 0 <= x <= height, r <= radius [m].
 struct PlumeDomain {
   double height = 5.0;   ///< [m] above the ground (the top is a vacuum outlet)
