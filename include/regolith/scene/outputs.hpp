@@ -175,8 +175,9 @@ inline bool plot_vertical_line(const ExtractionLine& line, const std::string& cs
                         "set ylabel 'grain radial velocity [m/s]'\nset y2label 'gas radial velocity [m/s]'\n"
                         "set ytics nomirror\nset y2tics\nset yrange " +
                         detail::range_text(grain) + "\nset y2range " + detail::range_text(gas_u) +
-                        "\nset key top left\nplot '" + csv +
-                        "' every ::1 using 1:7 with lines lw 2 title 'grains (left axis)', "
+                        "\nset key bottom left\nplot '" + csv +
+                        "' every ::1 using 1:($6>0?$7:1/0) with linespoints lw 2 pt 7 ps 0.6 "
+                        "title 'grains, where they fly (left axis)', "
                         "'' every ::1 using 1:3 axes x1y2 with lines lw 2 title 'gas (right axis)'\n";
   return io::run_gnuplot(png + ".gp", s);
 }
