@@ -16,7 +16,9 @@ int main() {
                          scene::BallisticHandOff(plume.hand_off({5e-4, 2e-3})), {.parcel_weight = 60.0});
   auto watch = scene::SprayWatch::for_scene(sc, {15.0});
   sc.set_observer(std::ref(watch));
+  sc.add_output(scene::at_stage(5, [&](const auto& s) {
+    scene::write_plume_surface_outputs(s, watch, "minimal", plume.uniform.size, plume.hover);
+  }));
   sc.run(scene::Stages::quick(), [&](const auto& r) { scene::print_stage_report(stdout, r, sc.parcel_weight()); });
-  scene::write_plume_surface_outputs(sc, watch, "minimal", plume.uniform.size, plume.hover);
   return scene::print_spray_summary(stdout, sc, watch, plume.hover, 0.0) ? 0 : 1;
 }

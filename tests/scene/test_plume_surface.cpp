@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <numbers>
+#include <string>
+#include <vector>
 #include <regolith/coupling.hpp>
 #include <regolith/erosion.hpp>
 #include <regolith/gas.hpp>
@@ -172,6 +174,21 @@ TEST_CASE("PlumeSurface smoke: OneWay has no stage 4; the gas does not step afte
   // NoHeat: grains keep their release temperature.
   const auto& g = sc.dem().grains();
   for (Index i = 0; i < g.size(); ++i) CHECK(g.temperature(i) == 200.0);
+}
+
+TEST_CASE("PlumeSurface outputs: called after every stage in order, after after_stage; at_stage fires once") {
+  auto sc = make_scene(coupling::OneWay<coupling::NoHeat>{});
+  scene::Stages stages = smoke_stages();
+  stages.grains.max_time = 2e-3;
+  std::vector<std::string> calls;
+  long long grains_at_3 = -1;
+  sc.add_output([&](const auto&, const scene::StageReport& r) { calls.push_back("out" + std::to_string(r.stage)); });
+  sc.add_output(scene::at_stage(3, [&](const auto& s) { grains_at_3 = s.dem().grains().size(); }));
+  sc.run(stages, [&](const scene::StageReport& r) { calls.push_back("after" + std::to_string(r.stage)); });
+  // Stage 4 is absent for OneWay, and still reports.
+  CHECK(calls == std::vector<std::string>{"after2", "out2", "after3", "out3", "after4", "out4", "after5", "out5"});
+  CHECK(grains_at_3 == sc.report(3).grains);  // the scene as stage 3 left it
+  CHECK_THROWS_AS(static_cast<void>(scene::at_stage(6, [](const auto&) {})), invalid_argument);
 }
 
 TEST_CASE("PlumeSurface: stage 2 saved and resumed gives the same field and the same grains, bitwise") {

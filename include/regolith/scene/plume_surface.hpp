@@ -70,6 +70,17 @@ struct SceneCheckpointAccess;  // scene/checkpoint.hpp
 /// The absent hand-off: departing grains are counted (mass ledger) and dropped.
 struct NoHandOff {};
 
+/// An output for PlumeSurface::add_output that calls `write(scene)` once, after stage `stage`
+/// (2-5; a stage absent from the run, such as stage 4 without TwoWay, still reports and so
+/// still triggers it).
+template <class Write>
+[[nodiscard]] auto at_stage(int stage, Write write) {
+  require_count("at_stage stage", stage, 2, 5);
+  return [stage, write = std::move(write)](const auto& scene, const StageReport& r) {
+    if (r.stage == stage) write(scene);
+  };
+}
+
 /// What the scene owns for all its parts: the parcel weight W and the frame.
 struct SceneSettings {
   double parcel_weight = 1.0;  ///< W: real grains per simulated grain (coupling, injector, ledger, statistics)
@@ -162,12 +173,23 @@ class PlumeSurface {
   template <class AfterStage>
   requires std::invocable<AfterStage&, const StageReport&>
   void run(const Stages& stages, AfterStage&& after_stage) {
+    auto after = [&](const StageReport& r) {
+      after_stage(r);
+      for (const Output& o : outputs_) o(*this, r);
+    };
     if (done_ < 2) run_plume(stages.plume);
-    after_stage(reports_[0]);
-    after_stage(done_ < 3 ? run_grains(stages.grains) : reports_[1]);
-    after_stage(done_ < 4 ? run_two_way(stages.two_way) : reports_[2]);
-    after_stage(done_ < 5 ? run_grains_again(stages.grains_again) : reports_[3]);
+    after(reports_[0]);
+    after(done_ < 3 ? run_grains(stages.grains) : reports_[1]);
+    after(done_ < 4 ? run_two_way(stages.two_way) : reports_[2]);
+    after(done_ < 5 ? run_grains_again(stages.grains_again) : reports_[3]);
   }
+
+  /// A declared output, as a SPARTA or LAMMPS deck attaches a dump or stats command to a run:
+  /// run() calls it with the scene and the stage's report after every stage (after its
+  /// after_stage callback), in the order the outputs were added. scene::at_stage(k, write)
+  /// makes one that writes once, after stage k.
+  using Output = std::function<void(const PlumeSurface&, const StageReport&)>;
+  void add_output(Output o) { outputs_.push_back(std::move(o)); }
   void run(const Stages& stages = Stages::reference()) {
     run(stages, [](const StageReport&) {});
   }
@@ -648,6 +670,7 @@ class PlumeSurface {
   long long history_every_ = 50;
   std::array<StageReport, 4> reports_{};
   Observer observer_;
+  std::vector<Output> outputs_;
 };
 
 }  // namespace regolith::scene
