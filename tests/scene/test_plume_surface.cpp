@@ -10,13 +10,13 @@
 #include <cstring>
 #include <filesystem>
 #include <numbers>
-#include <string>
-#include <vector>
 #include <regolith/coupling.hpp>
 #include <regolith/erosion.hpp>
 #include <regolith/gas.hpp>
 #include <regolith/grain.hpp>
 #include <regolith/scene.hpp>
+#include <string>
+#include <vector>
 
 #include "regolith_test.hpp"
 #include "smoke_plume_surface.hpp"
