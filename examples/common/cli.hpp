@@ -38,21 +38,9 @@
 
 namespace example {
 
-/// The shortest decimal text that reads back to v (std::to_chars), with the exponent written
-/// as people write it: 0.005, 1e-4, 2.5e7, 36.
-inline std::string number_text(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  std::string s(buffer, ec == std::errc{} ? end : buffer);
-  if (const auto e = s.find('e'); e != std::string::npos) {  // "1e-04" -> "1e-4", "1e+07" -> "1e7"
-    std::string digits = s.substr(e + 2);
-    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
-    s = s.substr(0, e) + (s[e + 1] == '-' ? "e-" : "e") + digits;
-  }
-  return s;
-}
+/// The shortest decimal text that reads back to v, as the library's messages print numbers:
+/// 0.005, 1e-4, 2.5e7, 36.
+inline std::string number_text(double v) { return regolith::detail::format_value(v); }
 
 template <class T>
 std::string value_text(T v) {
