@@ -214,9 +214,6 @@ bool plot_erosion_and_history(const Scene& sc, const std::string& erosion_csv, c
   return io::run_gnuplot(prefix + "_plots.gp", s);
 }
 
-inline void write_trajectories_vtp(const TrajectoryRecorder& paths, const std::string& meridian_path,
-                                   const std::string& path_3d = "");
-
 /// The grain statistics of a plume-surface run, observed after every grain interval (attach
 /// with `sc.set_observer(std::ref(watch))`): crossings of the reference's cylinders r = R,
 /// each grain's largest height, sampled trajectories, and the span of grain time each stage
@@ -269,8 +266,7 @@ struct SprayWatch {
   }
   /// The crossings CSV, per-stage histograms (CSV and PNG) and the trajectories.
   void write(const std::string& prefix) const {
-    if (!paths.lines().empty())
-      write_trajectories_vtp(paths, prefix + "_trajectories.vtp", prefix + "_trajectories_3d.vtp");
+    if (!paths.lines().empty()) paths.write_vtp(prefix + "_trajectories.vtp", prefix + "_trajectories_3d.vtp");
     crossings.write_records_csv(prefix + "_crossings.csv");
     for (const int k : {3, 5})
       if (saw(k)) {
@@ -280,35 +276,6 @@ struct SprayWatch {
       }
   }
 };
-
-/// The recorded trajectories as VTK XML PolyData (binary, Float32): in the meridian plane
-/// (r, height, 0) to `meridian_path` and, when `path_3d` is not empty, in the plume frame.
-/// Per line: id, diameter_m; per point: time_s, speed_m_s, temperature_K.
-inline void write_trajectories_vtp(const TrajectoryRecorder& paths, const std::string& meridian_path,
-                                   const std::string& path_3d) {
-  const double ground = paths.settings().ground;
-  std::vector<std::vector<Vec3>> meridian, full;
-  std::vector<double> id, diameter, time, speed, temperature;
-  for (const auto& l : paths.lines()) {
-    if (l.points.empty()) continue;
-    id.push_back(static_cast<double>(l.id));
-    diameter.push_back(l.diameter);
-    auto& m = meridian.emplace_back();
-    auto& f = full.emplace_back();
-    for (const auto& p : l.points) {
-      m.emplace_back(std::hypot(p.position.y(), p.position.z()), p.position.x() - ground, 0.0);
-      f.push_back(p.position);
-      time.push_back(p.time);
-      speed.push_back(p.velocity.norm());
-      temperature.push_back(p.temperature);
-    }
-  }
-  const auto per_line = io::VtkFields{}.scalar("id", id).scalar("diameter_m", diameter);
-  const auto per_point =
-      io::VtkFields{}.scalar("time_s", time).scalar("speed_m_s", speed).scalar("temperature_K", temperature);
-  io::write_vtp_polylines(meridian_path, meridian, per_line, per_point);
-  if (!path_3d.empty()) io::write_vtp_polylines(path_3d, full, per_line, per_point);
-}
 
 /// Prints what a stage did (one line).
 inline void print_stage_report(std::FILE* out, const StageReport& r, double parcel_weight) {

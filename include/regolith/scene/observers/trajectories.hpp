@@ -19,6 +19,7 @@
 #include "regolith/grain/grains.hpp"
 #include "regolith/io/csv.hpp"
 #include "regolith/io/vtk.hpp"
+#include "regolith/io/vtk_xml.hpp"
 #include "regolith/scene/observers/observable.hpp"
 
 namespace regolith::scene {
@@ -112,18 +113,22 @@ class TrajectoryRecorder {
     return n;
   }
 
-  /// VTK polylines of the lines with at least one point: in the meridian plane (r, height, 0) to
-  /// `meridian_path`, and, when `path_3d` is not empty, in the plume frame (x, y, z) there. Per
-  /// line (CELL_DATA): id, diameter_m; per point (POINT_DATA): time_s, speed_m_s, temperature_K.
-  void write_vtk(const std::string& meridian_path, const std::string& path_3d = "") const {
+  /// The lines with at least one point as polylines: in the meridian plane (r, height, 0) and
+  /// in the plume frame (x, y, z); per line: id, diameter_m; per point: time_s, speed_m_s,
+  /// temperature_K.
+  struct Polylines {
     std::vector<std::vector<Vec3>> meridian, full;
+    io::VtkFields per_line, per_point;
+  };
+  [[nodiscard]] Polylines polylines() const {
+    Polylines out;
     std::vector<double> id, diameter, time, speed, temperature;
     for (const auto& l : lines_) {
       if (l.points.empty()) continue;
       id.push_back(static_cast<double>(l.id));
       diameter.push_back(l.diameter);
-      auto& m = meridian.emplace_back();
-      auto& f = full.emplace_back();
+      auto& m = out.meridian.emplace_back();
+      auto& f = out.full.emplace_back();
       for (const auto& p : l.points) {
         m.emplace_back(std::hypot(p.position.y(), p.position.z()), p.position.x() - s_.ground, 0.0);
         f.push_back(p.position);
@@ -132,13 +137,28 @@ class TrajectoryRecorder {
         temperature.push_back(p.temperature);
       }
     }
-    const auto per_line = io::VtkFields{}.scalar("id", id).scalar("diameter_m", diameter);
-    const auto per_point =
-        io::VtkFields{}.scalar("time_s", time).scalar("speed_m_s", speed).scalar("temperature_K", temperature);
-    io::write_vtk_polylines(meridian_path, meridian, per_line, per_point,
+    out.per_line.scalar("id", std::move(id)).scalar("diameter_m", std::move(diameter));
+    out.per_point.scalar("time_s", std::move(time))
+        .scalar("speed_m_s", std::move(speed))
+        .scalar("temperature_K", std::move(temperature));
+    return out;
+  }
+  /// polylines() as legacy VTK: the meridian plane to `meridian_path`, and, when `path_3d` is not
+  /// empty, the plume frame there.
+  void write_vtk(const std::string& meridian_path, const std::string& path_3d = "") const {
+    const Polylines p = polylines();
+    io::write_vtk_polylines(meridian_path, p.meridian, p.per_line, p.per_point,
                             "regolith grain trajectories, meridian plane (r, height)");
     if (!path_3d.empty())
-      io::write_vtk_polylines(path_3d, full, per_line, per_point, "regolith grain trajectories, plume frame (x up)");
+      io::write_vtk_polylines(path_3d, p.full, p.per_line, p.per_point,
+                              "regolith grain trajectories, plume frame (x up)");
+  }
+  /// polylines() as VTK XML PolyData with binary Float32 arrays (io/vtk_xml.hpp): a tenth of the
+  /// legacy file's size for the paths of a whole run.
+  void write_vtp(const std::string& meridian_path, const std::string& path_3d = "") const {
+    const Polylines p = polylines();
+    io::write_vtp_polylines(meridian_path, p.meridian, p.per_line, p.per_point);
+    if (!path_3d.empty()) io::write_vtp_polylines(path_3d, p.full, p.per_line, p.per_point);
   }
   /// One row per recorded point: id, diameter, time, x, y, z, r, height, v_r, v_x, speed, temperature.
   void write_csv(const std::string& path) const {
